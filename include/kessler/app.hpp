@@ -1,0 +1,106 @@
+// The kessler application: PETSc objects (swarm, state Vec, TS, viewers) around the
+// PETSc-free model. main() wires these calls; each lives in its own file of src/app/.
+#pragma once
+#include <petscdmswarm.h>
+#include <petscts.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kessler/hydro_model.hpp"
+#include "kessler/options.hpp"
+#include "kessler/output.hpp"
+#include "kessler/scene.hpp"
+
+namespace kessler {
+
+// Everything ProcessOptions() reads (internal units).
+struct RunConfig {
+  std::string output_dir = "kessler_output";
+  double max_time = 0;          // us
+  double output_interval = 0;   // us (0: start and end only)
+  double cfl = 0.3;
+  double dt_min = 0;            // us: a step below this stops the run
+  double dt_fixed = 0;          // us: > 0 replaces the stable-step rule (convergence studies)
+  long history_interval = 10;   // steps between history.csv lines
+  double progress_interval = 5; // s of wall time between progress lines (0: off)
+  long max_steps = -1;          // -1: no limit
+  // Rezoner: particles leaving the control volume are deleted every rezone_interval steps.
+  long rezone_interval = 0;
+  double rezone_box[6] = {0, 0, 0, 0, 0, 0};
+  std::vector<BodySpec> bodies;
+  std::vector<std::string> body_names;
+  std::string ts_default = "rk 2a";
+  bool help = false;
+};
+
+struct Timers {
+  std::chrono::steady_clock::time_point start, last_progress;
+};
+
+struct AppCtx {
+  MPI_Comm comm = MPI_COMM_WORLD;
+  OptionReader options;
+  RunConfig config;
+  std::unique_ptr<HydroModel> model;
+  std::vector<BodyReport> body_reports;
+
+  DM swarm = nullptr;
+  Vec X = nullptr;   // state Vec sharing memory with the swarm's "state" field
+  TS ts = nullptr;
+  Vec work = nullptr;  // scratch RHS Vec for the first stable step
+
+  // Constant fields, held while a time-stepping segment runs.
+  ParticleView view;
+  bool fields_held = false;
+
+  // Step bookkeeping
+  double next_dt = 0;          // us, for the coming step
+  double stage_min_time = 0;   // min characteristic time over the stage evaluations of the step
+  long rhs_evaluations = 0;
+  double particle_steps = 0;
+  double segment_end = 0;
+  bool rezone_due = false;
+
+  // Energy bookkeeping (internal units)
+  EnergyBalance initial;
+  double removed_energy = 0;   // taken out by rezoning
+  double last_total = 0;
+  double max_energy_error = 0;
+  double last_entropy = 0;
+  bool entropy_decreased = false;
+  double min_entropy_change = 0;
+
+  // Numerical trouble
+  bool trouble = false;
+  std::string trouble_message;
+
+  std::unique_ptr<ParticleOutput> particle_output;
+  std::unique_ptr<HistoryWriter> history;
+  Timers timers;
+  int exit_status = 0;
+};
+
+PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx);          // config.cpp; throws InputError
+PetscErrorCode CreateScene(AppCtx* ctx);                            // scene_setup.cpp; throws InputError
+PetscErrorCode CreateTimeStepper(AppCtx* ctx);                      // stepper.cpp
+PetscErrorCode RunSimulation(AppCtx* ctx);                          // stepper.cpp
+PetscErrorCode DestroyApp(AppCtx* ctx);                             // swarm.cpp
+
+// swarm.cpp
+PetscErrorCode CreateSwarm(AppCtx* ctx, const ParticleSet& particles);
+PetscErrorCode HoldConstantFields(AppCtx* ctx);
+PetscErrorCode ReleaseConstantFields(AppCtx* ctx);
+PetscErrorCode RemoveParticles(AppCtx* ctx, const std::vector<char>& remove);  // resize recipe
+PetscErrorCode LocalParticleCount(AppCtx* ctx, PetscInt* n);
+
+// diagnostics.cpp
+PetscErrorCode WriteParticleFrame(AppCtx* ctx, double time, long step);
+PetscErrorCode RecordHistory(AppCtx* ctx, double time, long step, double dt);
+PetscErrorCode ReportProgress(AppCtx* ctx, double time, long step, bool force);
+PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step);
+PetscErrorCode DescribeParticle(AppCtx* ctx, std::size_t local_index, std::string* text);
+
+}  // namespace kessler

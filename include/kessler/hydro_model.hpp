@@ -1,0 +1,116 @@
+// The hydrodynamic particle model (method.md §1, §3 contact, §6, §7): right-hand side of
+// Hamilton's equations, stable step and energy balance, on plain arrays. PETSc-free.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kessler/eos.hpp"
+#include "kessler/material.hpp"
+#include "kessler/neighbour_search.hpp"
+#include "kessler/pair_forces.hpp"
+#include "kessler/particle_state.hpp"
+#include "kessler/symmetry.hpp"
+
+namespace kessler {
+
+// A material as the model uses it: parameters, EOS and the contact modulus law.
+struct MaterialModel {
+  Material material;
+  std::shared_ptr<const Eos> eos;
+  double bulk_modulus = 0;   // K0, Mbar
+  double modulus_exponent = 0;
+  explicit MaterialModel(const Material& m);
+};
+
+// Totals of the mirrored system (symmetry.hpp), internal units.
+struct EnergyBalance {
+  double kinetic = 0;        // sum p^2/2m + H^2/2M
+  double internal = 0;       // sum m u(rho, s)
+  double contact = 0;        // penalty energy
+  double entropy = 0;
+  double mass = 0;
+  double momentum[3] = {0, 0, 0};
+  std::size_t particles = 0;
+  double total() const { return kinetic + internal + contact; }
+};
+
+// First numerical trouble met in an evaluation.
+struct Trouble {
+  bool found = false;
+  std::size_t index = 0;     // local particle index
+  std::string criterion;
+  double value = 0;
+};
+
+struct ModelSettings {
+  PairCoefficients pair;
+  double skin = 0.1;         // Verlet skin as a fraction of the largest reference radius
+};
+
+class HydroModel {
+ public:
+  HydroModel(std::vector<MaterialModel> materials, ModelSettings settings, MirrorImages mirrors);
+
+  // Xdot = f(X) for the particles of view (state blocks of state::block doubles).
+  // Returns false on numerical trouble (see trouble()); Xdot is then finite but meaningless.
+  bool rhs(const ParticleView& view, const double* X, double* Xdot);
+  // Characteristic time of the last rhs() evaluation: min over particles of h/(cs + relative
+  // speed), sqrt(m / contact stiffness), sqrt(M / stretch stiffness). dt = cfl * this.
+  double characteristic_time() const { return characteristic_time_; }
+  std::size_t characteristic_particle() const { return characteristic_particle_; }
+
+  EnergyBalance balance(const ParticleView& view, const double* X);
+  // Per-particle thermodynamic output of the last evaluation (local particles).
+  struct Thermo {
+    std::vector<double> density, pressure, temperature, specific_energy, sound_speed;
+  };
+  const Thermo& thermo() const { return thermo_; }
+  // Recompute thermo() for a state (no forces).
+  bool evaluate_thermo(const ParticleView& view, const double* X);
+
+  // Max over listed pairs of the contact overlap delta/(h_i + h_j) between different bodies,
+  // with the pair (for the overlap check at start).
+  struct Overlap {
+    double relative = 0;
+    std::size_t i = 0, j = 0;
+  };
+  Overlap max_body_overlap(const ParticleView& view, const double* X);
+
+  // The neighbour list refers to particle indices: drop it after particles move in memory.
+  void invalidate_neighbours() { list_valid_ = false; }
+  const Trouble& trouble() const { return trouble_; }
+  const std::vector<MaterialModel>& materials() const { return materials_; }
+  const ModelSettings& settings() const { return settings_; }
+  const MirrorImages& mirrors() const { return mirrors_; }
+  std::size_t neighbour_builds() const { return list_.builds(); }
+  std::size_t pair_count() const { return list_.real_pairs().size() + list_.ghost_pairs().size(); }
+
+ private:
+  bool prepare(const ParticleView& view, const double* X);  // thermo, images, neighbour list
+  void update_list(const ParticleView& view, const double* X);
+  void flag_trouble(std::size_t i, const char* criterion, double value);
+
+  std::vector<MaterialModel> materials_;
+  ModelSettings settings_;
+  MirrorImages mirrors_;
+  NeighbourList list_;
+  bool list_valid_ = false;
+  std::vector<double> list_xyz_, list_h_;  // positions and radii when the list was built
+  double skin_ = 0;
+
+  // Points: n real particles followed by the images.
+  std::size_t n_real_ = 0, n_points_ = 0;
+  std::vector<double> xyz_, vel_;
+  std::vector<PairSide> side_;
+  std::vector<double> reach_;
+  // Accumulators of the pair loop (real particles).
+  std::vector<double> force_, stretch_force_, dissipation_, heat_, contact_energy_, stiffness_,
+      relative_speed_;
+  Thermo thermo_;
+  double characteristic_time_ = 0;
+  std::size_t characteristic_particle_ = 0;
+  Trouble trouble_;
+};
+
+}  // namespace kessler

@@ -1,0 +1,64 @@
+// Material parameters (internal units, see units.hpp) and the built-in library.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace kessler {
+
+class Eos;
+
+enum class EosKind { mie_gruneisen, ideal_gas };
+
+struct Material {
+  std::string name;
+  EosKind eos_kind = EosKind::mie_gruneisen;
+  // Reference state
+  double rho0 = 0;     // g/cm^3
+  double theta0 = 300; // K, temperature of the reference state (P = 0 for solids)
+  double cv = 0;       // cm^2/(us^2 K)
+  // Mie-Gruneisen, linear Us-up Hugoniot Us = c0 + s1 up, Gamma rho = gamma0 rho0
+  double c0 = 0;       // cm/us
+  double s1 = 0;
+  double gamma0 = 0;
+  double b = 0;        // first-order volume correction of Gamma (tabulated, unused by the constant Gamma rho model)
+  // Ideal gas
+  double gamma = 0;    // ratio of specific heats
+  // Strength (Steinberg-Guinan table; used by the element model)
+  double G0 = 0, Y0 = 0, Ymax = 0, sg_beta = 0, sg_n = 0, sg_A = 0, sg_B = 0, Tm0 = 0, melt_a = 0;
+  bool has_strength_data = false;
+  // Johnson-Cook (optional). jc_A, jc_B in Mbar, jc_Tmelt in K, jc_epsdot0 in 1/us (internal time).
+  bool has_johnson_cook = false;
+  double jc_A = 0, jc_B = 0, jc_n = 0, jc_C = 0, jc_m = 0, jc_Tmelt = 0, jc_epsdot0 = 0;
+
+  // Reference bulk modulus (Mbar): rho0 c0^2 for solids, gamma P(rho0, theta0) for a gas.
+  double reference_bulk_modulus() const;
+  // Exponent n of the contact-stiffness scaling K(rho) = K0 (rho/rho0)^n: the pressure
+  // derivative K' = 4 s1 - 1 of a linear Us-up Hugoniot, gamma for an ideal gas.
+  double bulk_modulus_exponent() const;
+};
+
+// The built-in library (materials.csv and johnson_cook.csv of the project data).
+// Names: al6061t6, al2024t4, al1100o, cu_ofhc, steel4340, u075ti, tantalum, tungsten.
+std::vector<Material> builtin_materials();
+std::vector<std::string> builtin_material_names();
+
+// An ideal gas (u = cv theta, P = (gamma - 1) rho u) with entropy zero at (rho0, theta0).
+// Interface units: cv in J/(kg K), rho0 in g/cm^3, theta0 in K.
+Material make_ideal_gas(const std::string& name, double gamma, double cv_J_per_kgK, double rho0_g_cm3,
+                        double theta0_K = 300);
+
+// Parameter overrides by csv column name, values in interface units (km/s, GPa, J/(kg K), 1/GPa,
+// 1/K, K, g/cm^3, 1/s for jc_epsdot0). Column names: rho0 c0 s1 gamma0 b cv G0 Y0 Ymax beta n A B
+// Tm0 melt_a theta0 gamma jc_A jc_B jc_n jc_C jc_m jc_Tmelt jc_epsdot0 (beta, n, A, B are the
+// Steinberg-Guinan sg_* members). The names valid for a material are those of its data sets:
+// EOS (Mie-Gruneisen: rho0 c0 s1 gamma0 b cv theta0; ideal gas: rho0 cv theta0 gamma), plus the
+// Steinberg-Guinan names if has_strength_data, plus the jc_* names if has_johnson_cook (a single
+// override cannot complete a missing set, so it is refused rather than silently unused).
+std::vector<std::string> material_parameter_names(const Material& m);
+// Throws std::invalid_argument, listing the valid names, for a name not valid for m.
+void set_material_parameter(Material& m, const std::string& param, double value_in_interface_units);
+// The parameter's value in interface units (inverse of set_material_parameter); same exceptions.
+double interface_value(const Material& m, const std::string& param);
+
+}  // namespace kessler

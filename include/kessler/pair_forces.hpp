@@ -1,0 +1,115 @@
+// Particle pair interactions (method.md §3 contact term, §6 pair viscosity and conduction).
+// Pointwise and PETSc-free: the neighbour loop calls pair_interaction() for every listed pair.
+#pragma once
+#include <Eigen/Core>
+#include <cmath>
+
+#include "kessler/particle_state.hpp"
+
+namespace kessler {
+
+struct PairCoefficients {
+  double viscosity = 0.01;       // c0, pair viscosity
+  double bulk_viscosity = 0.01;  // c1, particle bulk viscosity
+  double conduction = 0.1;       // c2, numerical conduction
+  double contact_stiffness = 100;// c3, penalty coefficient (calibrated default, method.md §10)
+  double contact_xi = 0;         // xi, contact distance factor (0: touching-at-rest value)
+  bool series = true;            // series (12e) or parallel (12f) penalty springs
+  bool stiffening = true;        // penalty stiffness follows K(rho) of the particles
+};
+
+// Contact modulus a = K(F) A0^2 / V0 of one particle and its derivative in F.
+// With stiffening, K(F) = K0 (rho/rho0)^n = K0 F^(-3n): the penalty then stiffens with the
+// EOS so its share of the compliance stays small in strong shocks. The stiffness depends only
+// on F, so the contact energy 1/2 k(F_i, F_j) delta^2 stays a potential and its F-gradient
+// carries the extra term 1/2 delta^2 dk/dF.
+struct ContactModulus {
+  double a = 0;
+  double da_dF = 0;
+};
+inline ContactModulus contact_modulus(double K0, double exponent, double h0, double F, bool stiffening) {
+  const double A0 = pi * h0 * h0;
+  const double base = K0 * A0 * A0 / reference_volume(h0);
+  if (!stiffening) return {base, 0.0};
+  const double a = base * std::pow(F, -3.0 * exponent);
+  return {a, -3.0 * exponent * a / F};
+}
+
+// Pair penalty stiffness k_ij and its derivatives in the two moduli.
+struct PairStiffness {
+  double k, dk_dai, dk_daj;
+};
+inline PairStiffness pair_stiffness(double ai, double aj, const PairCoefficients& coef) {
+  if (coef.series) {
+    const double s = ai + aj;
+    const double k = coef.contact_stiffness * ai * aj / s;
+    return {k, coef.contact_stiffness * aj * aj / (s * s), coef.contact_stiffness * ai * ai / (s * s)};
+  }
+  return {0.5 * coef.contact_stiffness * (ai + aj), 0.5 * coef.contact_stiffness, 0.5 * coef.contact_stiffness};
+}
+
+// What a pair needs of each of its particles, evaluated once per particle per RHS.
+struct PairSide {
+  double h;          // current radius F h0
+  double h0;
+  double rho_cs_A;   // rho cs pi h^2, for the viscosity
+  double rho_cs_cv_A;// rho cs cv pi h^2, for the conduction
+  double theta;      // temperature
+  ContactModulus modulus;
+};
+
+struct PairResult {
+  Eigen::Vector3d force_i;  // on particle i; particle j gets -force_i
+  double stretch_force_i;   // generalized force on F_i (-dE/dF_i)
+  double stretch_force_j;
+  double dissipation;       // viscous dissipation of the pair, >= 0
+  double heat_to_i;         // conducted heat flow from j into i
+  double contact_energy;    // 1/2 k delta^2
+  double stiffness;         // k (0 when not in contact), for the stable step
+  double viscosity;         // nu (0 when out of range)
+};
+
+// Interaction of particles i and j; returns false (and leaves out untouched) when the pair is
+// out of range. vi, vj are the centre velocities.
+inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& cj,
+                             const Eigen::Vector3d& vi, const Eigen::Vector3d& vj, const PairSide& a,
+                             const PairSide& b, const PairCoefficients& coef, PairResult& out) {
+  const Eigen::Vector3d d = ci - cj;
+  const double r2 = d.squaredNorm();
+  const double reach = a.h + b.h;
+  const double contact_reach = coef.contact_xi * reach;
+  const double range = reach > contact_reach ? reach : contact_reach;
+  if (r2 >= range * range) return false;
+  const double r = std::sqrt(r2);
+  // Coincident centres have no normal: no directional force, conduction still acts.
+  const Eigen::Vector3d e = r > 1e-12 * reach ? Eigen::Vector3d(d / r) : Eigen::Vector3d::Zero();
+
+  out.force_i.setZero();
+  out.stretch_force_i = out.stretch_force_j = 0;
+  out.contact_energy = 0;
+  out.stiffness = 0;
+  const double delta = contact_reach - r;
+  if (delta > 0) {
+    const PairStiffness k = pair_stiffness(a.modulus.a, b.modulus.a, coef);
+    out.force_i = (k.k * delta) * e;
+    out.contact_energy = 0.5 * k.k * delta * delta;
+    out.stretch_force_i = -(k.k * delta * coef.contact_xi * a.h0 + 0.5 * delta * delta * k.dk_dai * a.modulus.da_dF);
+    out.stretch_force_j = -(k.k * delta * coef.contact_xi * b.h0 + 0.5 * delta * delta * k.dk_daj * b.modulus.da_dF);
+    out.stiffness = k.k;
+  }
+  out.dissipation = 0;
+  out.heat_to_i = 0;
+  out.viscosity = 0;
+  if (r <= reach) {
+    const double nu = coef.viscosity * 0.5 * (a.rho_cs_A + b.rho_cs_A);
+    const double w = (vi - vj).dot(e);  // normal relative velocity
+    out.force_i -= (nu * w) * e;
+    out.dissipation = nu * w * w;
+    out.viscosity = nu;
+    const double R = coef.conduction * 0.5 * (a.rho_cs_cv_A + b.rho_cs_cv_A);
+    out.heat_to_i = R * (b.theta - a.theta);
+  }
+  return true;
+}
+
+}  // namespace kessler

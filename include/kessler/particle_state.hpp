@@ -1,0 +1,47 @@
+// Layout of the integrated particle state and the per-particle constants (method.md §1).
+#pragma once
+#include <cmath>
+#include <cstddef>
+
+namespace kessler {
+
+// One block of the TS state vector per particle. The element internal variables travel with
+// the element's body-centre particle; they are changed once per step (not integrated), so
+// their time derivative is zero.
+namespace state {
+constexpr int c = 0;        // centre of mass (3)
+constexpr int p = 3;        // momentum (3)
+constexpr int stretch = 6;  // F, isotropic deformation gradient
+constexpr int H = 7;        // momentum conjugate to F
+constexpr int entropy = 8;  // S = m s, total entropy of the particle
+constexpr int element = 9;  // element variables: plastic strain (6), eff. plastic strain, d, D
+constexpr int element_size = 9;
+constexpr int block = 18;
+}  // namespace state
+
+// Per-particle flag bits.
+namespace flag {
+constexpr int on_plane_shift = 0;   // bits 0..5: particle lies on symmetry plane k
+constexpr int on_plane_mask = 0x3f;
+constexpr int body_centre = 1 << 6; // BCC body-centre site (else corner)
+}  // namespace flag
+
+constexpr double pi = 3.14159265358979323846;
+
+// Reference-state constants of a particle of mass m and reference radius h0.
+inline double reference_volume(double h0) { return 4.0 / 3.0 * pi * h0 * h0 * h0; }
+// Inertia of homogeneous radial motion of a uniform sphere, M = 3/5 m h0^2.
+inline double stretch_inertia(double mass, double h0) { return 0.6 * mass * h0 * h0; }
+
+// Read-only view of the particle constants (swarm fields or plain arrays).
+struct ParticleView {
+  std::size_t n = 0;          // particles owned here
+  const double* mass = nullptr;
+  const double* h0 = nullptr; // reference radius
+  const int* material = nullptr;
+  const int* body = nullptr;
+  const int* flags = nullptr;
+  const int* id = nullptr;    // global id
+};
+
+}  // namespace kessler

@@ -1,0 +1,50 @@
+// Scene building (method.md §1, §9, §11): bodies -> BCC particles with their initial state.
+// PETSc-free; the application fills a swarm from the ParticleSet.
+#pragma once
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "kessler/hydro_model.hpp"
+#include "kessler/scene_geometry.hpp"
+
+namespace kessler {
+
+struct BodySpec {
+  BodyGeometry geometry;
+  int material = 0;                  // index into the model's materials
+  Eigen::Vector3d velocity{0, 0, 0}; // cm/us
+  double temperature = 0;            // K (0: the material's reference temperature)
+};
+
+// Particles in plain arrays, the layout of the swarm fields.
+struct ParticleSet {
+  std::vector<double> state;  // state::block per particle
+  std::vector<double> mass, h0;
+  std::vector<int> material, body, flags, id;
+  std::size_t size() const { return mass.size(); }
+  ParticleView view() const {
+    return ParticleView{size(), mass.data(), h0.data(), material.data(), body.data(), flags.data(), id.data()};
+  }
+  void erase_if(const std::vector<char>& remove);
+};
+
+struct BodyReport {
+  std::string name;
+  std::size_t particles = 0;
+  double mass = 0;        // g, of the mirrored body
+  double stretch = 1;     // initial F (1 unless the body is pressurized)
+  double pressure = 0;    // Mbar, initial particle pressure
+};
+
+// Generate the particles of every body. Pressurized bodies (a gas, or a solid away from its
+// reference temperature) start at the stretch where the EOS force on F balances the contact
+// force of an interior particle, so the run starts without a spurious transient.
+ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroModel& model,
+                            std::vector<BodyReport>* report);
+
+// Stretch at which an interior particle of a uniform BCC body of spacing a is in equilibrium
+// (EOS force on F against its 8 touching neighbours), for specific entropy s.
+double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef, double spacing, double s);
+
+}  // namespace kessler

@@ -1,0 +1,99 @@
+// Scene geometry: body shapes, validation of their options, and the BCC reference lattice
+// (method.md §1, §9, §11). Plain C++17 + Eigen; lengths in cm.
+//
+// Lattice: cube edge a = spacing, aligned with the global axes. Corner sites sit at
+// origin + a (i, j, k), body-centre sites at origin + a (i + 1/2, j + 1/2, k + 1/2) and carry the
+// index of their cell (i, j, k); the element built on a body centre uses the corners
+// (i..i+1, j..j+1, k..k+1). Two sites per cube, so each particle has V0 = a^3 / 2.
+//
+// Origin, per global axis d, in order of precedence:
+//   1. a symmetry plane on axis d: origin[d] is shifted so that the plane is a lattice plane of
+//      CORNER sites (method §11: the mirror of the body-centre plane at a/2 is then the BCC
+//      continuation, so the half model's reference state is stress-free);
+//   2. a flat face normal to d (box: every axis; cylinder whose axis is parallel to e_d) whose
+//      extent is a whole number n of cells: origin[d] = center[d] - extent/2, so both faces are
+//      corner planes and a box of n x m x l cells has (n+1)(m+1)(l+1) corners and n m l body
+//      centres, i.e. complete elements, for odd n as well (for even n this equals rule 3);
+//   3. otherwise the body center (symmetric partial cells at curved or non-integer faces).
+#pragma once
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace kessler {
+
+enum class ShapeKind { sphere, box, cylinder, hollow_sphere, hollow_cylinder };
+
+// One body of the scene. Option names are "-" + name + "_" + field (e.g. -plate_diameter).
+// Fields a shape does not use are ignored.
+struct BodyGeometry {
+  std::string name;
+  ShapeKind shape = ShapeKind::sphere;
+  Eigen::Vector3d center{0, 0, 0};  // cm
+  double diameter = 0;               // cm: sphere, hollow_sphere, cylinder, hollow_cylinder
+  double inner_diameter = 0;         // cm: hollow_sphere, hollow_cylinder
+  double length = 0;                 // cm: cylinder, hollow_cylinder (along axis, centred)
+  Eigen::Vector3d axis{0, 0, 1};     // cylinder axis, any non-zero length (normalized here)
+  Eigen::Vector3d size{0, 0, 0};     // cm: box edge lengths along x, y, z (axis-aligned, centred)
+  double spacing = 0;                // cm: BCC cube edge a
+};
+
+// Plane x[axis] = position (axis 0, 1, 2). A lower plane (side = +1) keeps x[axis] >= position,
+// an upper plane (side = -1) keeps x[axis] <= position. At most one plane of each side per axis;
+// a lower and an upper plane on one axis confine a column and must be a whole number of cells
+// apart (both are corner planes). Whether the scene really is symmetric about a plane is the
+// caller's business; this module only cuts and aligns.
+struct SymmetryPlane {
+  int axis = 0;
+  double position = 0;
+  int side = +1;
+};
+
+struct LatticeSite {
+  Eigen::Vector3d position;
+  bool body_centre = false;
+  std::array<int, 3> cell{0, 0, 0};  // corner: its lattice index; body centre: its cell
+};
+
+// The known shape names, in ShapeKind order: sphere, box, cylinder, hollow_sphere, hollow_cylinder.
+std::vector<std::string> shape_names();
+std::string shape_name(ShapeKind shape);
+// Throws std::invalid_argument listing the known names.
+ShapeKind parse_shape(const std::string& name);
+
+// Throws std::invalid_argument naming the offending option, e.g.
+// "-plate_diameter must be > 0 (got -1)". Checks spacing > 0, a finite center, the fields the
+// shape needs, and that the spacing is smaller than the body's smallest dimension (a hollow
+// body's smallest dimension is its wall thickness).
+void validate_geometry(const BodyGeometry& body);
+
+// Point-in-shape, inclusive with tolerance 1e-9 * spacing so lattice sites on faces are kept.
+// Assumes a valid body (not re-validated: it is the inner loop of generate_sites).
+bool inside(const BodyGeometry& body, const Eigen::Vector3d& x);
+
+// Analytic volume, cm^3.
+double shape_volume(const BodyGeometry& body);
+
+// Cheap estimate of generate_sites(body, planes).size(): 2 V / a^3 times, per plane, the kept
+// fraction of the body's bounding box along the plane's axis (1/2 for a plane through the
+// centre; the fraction is exact for a box). It leaves out the surface layer, so small or thin
+// bodies get a few % more sites. For refusing runs that would not fit in memory before
+// generating. Validates body and planes.
+std::size_t estimate_site_count(const BodyGeometry& body, const std::vector<SymmetryPlane>& planes);
+
+// The BCC sites inside the body and on the kept side of every plane (x[axis] >= position -
+// 1e-9 a, so sites on a plane are kept). Order is deterministic: sorted by cell index (k, j, i),
+// corner before body centre. Validates body and planes (std::invalid_argument). May be empty if
+// a plane discards the whole body.
+std::vector<LatticeSite> generate_sites(const BodyGeometry& body,
+                                        const std::vector<SymmetryPlane>& planes);
+
+// h0 = (3/(8 pi))^(1/3) a: the sphere with the lattice volume V0 = a^3 / 2 (method §1).
+double reference_radius(double spacing);
+// xi = sqrt(3) / (4 (3/(8 pi))^(1/3)) ~ 0.8794: with radius xi h0 the nearest BCC neighbours
+// (distance a sqrt(3)/2) touch exactly.
+double touching_contact_factor();
+
+}  // namespace kessler

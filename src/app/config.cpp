@@ -1,0 +1,234 @@
+// ProcessOptions: every kessler option, read once into RunConfig and the model.
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "kessler/app.hpp"
+#include "kessler/units.hpp"
+
+namespace kessler {
+
+namespace {
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+const char* parameter_unit(const std::string& p) {
+  static const std::map<std::string, const char*> units = {
+      {"rho0", "g/cm^3"}, {"c0", "km/s"}, {"cv", "J/(kg K)"},     {"G0", "GPa"},      {"Y0", "GPa"},
+      {"Ymax", "GPa"},    {"A", "1/GPa"}, {"B", "1/K"},           {"Tm0", "K"},       {"theta0", "K"},
+      {"jc_A", "GPa"},    {"jc_B", "GPa"}, {"jc_Tmelt", "K"},     {"jc_epsdot0", "1/s"}};
+  auto it = units.find(p);
+  return it == units.end() ? "" : it->second;
+}
+
+// The material called `name`: built-in (with -material_NAME_PARAM overrides), or an ideal gas
+// defined by -material_NAME_gamma, _cv, _rho0.
+Material resolve_material(OptionReader& opt, const std::string& name, const std::string& option) {
+  Material m;
+  const auto names = builtin_material_names();
+  const std::string pre = "material_" + name + "_";
+  if (std::find(names.begin(), names.end(), name) != names.end()) {
+    for (const auto& mat : builtin_materials())
+      if (mat.name == name) m = mat;
+  } else if (opt.has(pre + "gamma")) {
+    const double gamma = opt.real(pre + "gamma", 1.4, "", "ideal gas ratio of specific heats");
+    if (!(gamma > 1)) throw InputError("-" + pre + "gamma must be > 1 (got " + format_real(gamma) + ")");
+    if (!opt.has(pre + "cv") || !opt.has(pre + "rho0"))
+      throw InputError("ideal gas '" + name + "' needs -" + pre + "cv and -" + pre + "rho0 as well as -" + pre + "gamma");
+    const double cv = opt.positive(pre + "cv", 0, "J/(kg K)", "ideal gas specific heat");
+    const double rho0 = opt.positive(pre + "rho0", 0, "g/cm^3", "ideal gas reference density");
+    const double theta0 = opt.positive(pre + "theta0", 300, "K", "ideal gas reference temperature");
+    m = make_ideal_gas(name, gamma, cv, rho0, theta0);
+  } else {
+    throw InputError(option + ": unknown material '" + name + "' (known: " + join(names) +
+                     "; or define an ideal gas with -" + pre + "gamma, -" + pre + "cv, -" + pre + "rho0)");
+  }
+  for (const auto& p : material_parameter_names(m)) {
+    const std::string key = pre + p;
+    if (!opt.has(key)) continue;
+    const double v = opt.real(key, interface_value(m, p), parameter_unit(p), "material parameter override");
+    try {
+      set_material_parameter(m, p, v);
+    } catch (const std::exception& e) {
+      throw InputError("-" + key + ": " + e.what());
+    }
+  }
+  if (!(m.rho0 > 0)) throw InputError("-" + pre + "rho0 must be > 0");
+  if (!(m.cv > 0)) throw InputError("-" + pre + "cv must be > 0");
+  if (m.eos_kind == EosKind::mie_gruneisen && !(m.c0 > 0)) throw InputError("-" + pre + "c0 must be > 0");
+  return m;
+}
+
+std::vector<SymmetryPlane> read_symmetry(OptionReader& opt) {
+  std::vector<SymmetryPlane> planes;
+  auto axes_of = [&](const std::string& option, const std::vector<std::string>& items) {
+    std::vector<int> axes;
+    for (const auto& s : items) {
+      int a = s == "x" ? 0 : s == "y" ? 1 : s == "z" ? 2 : -1;
+      if (a < 0) throw InputError("-" + option + ": unknown axis '" + s + "' (known: x, y, z)");
+      if (std::find(axes.begin(), axes.end(), a) != axes.end())
+        throw InputError("-" + option + ": axis '" + s + "' given twice");
+      axes.push_back(a);
+    }
+    return axes;
+  };
+  const auto lower = axes_of("kessler_symmetry",
+                             opt.list("kessler_symmetry", "", "planes of symmetry: any of x,y,z (planes x=x0, y=y0, z=z0); the model keeps the side above each plane"));
+  const Eigen::Vector3d origin = opt.vector3("kessler_symmetry_origin", Eigen::Vector3d::Zero(), "cm",
+                                             "the point (x0,y0,z0) that -kessler_symmetry planes pass through");
+  const auto upper = axes_of("kessler_symmetry_upper",
+                             opt.list("kessler_symmetry_upper", "", "upper planes of symmetry (keep the side below), with -kessler_symmetry_upper_origin: with lower planes they confine a column"));
+  const Eigen::Vector3d upper_origin = opt.vector3("kessler_symmetry_upper_origin", Eigen::Vector3d::Zero(), "cm",
+                                                   "the point that -kessler_symmetry_upper planes pass through");
+  for (int a : lower) planes.push_back(SymmetryPlane{a, origin[a], +1});
+  for (int a : upper) {
+    for (int b : lower)
+      if (a == b && !(upper_origin[a] > origin[a]))
+        throw InputError("-kessler_symmetry_upper_origin: the upper plane must lie above the lower plane on the same axis");
+    planes.push_back(SymmetryPlane{a, upper_origin[a], -1});
+  }
+  return planes;
+}
+
+}  // namespace
+
+PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
+  PetscFunctionBeginUser;
+  ctx->comm = comm;
+  OptionReader& opt = ctx->options;
+  RunConfig& cfg = ctx->config;
+  PetscBool help = PETSC_FALSE;
+  PetscCall(PetscOptionsHasHelp(nullptr, &help));
+  cfg.help = help;
+
+  cfg.output_dir = opt.string("kessler_output_dir", "kessler_output", "output folder (created; files in it are replaced)");
+  if (cfg.output_dir.empty()) throw InputError("-kessler_output_dir must not be empty");
+  cfg.max_time = opt.positive("ts_max_time", 1.0, "us", "simulated end time");
+  cfg.output_interval = opt.nonnegative("kessler_output_interval", 0, "us", "time between particle outputs (0: start and end only)");
+  cfg.cfl = opt.positive("kessler_cfl", 0.3, "", "stable-step factor C: dt = C min(h/(cs+|v_rel|), sqrt(m/k), sqrt(M/k_F))");
+  if (cfg.cfl > 2) throw InputError("-kessler_cfl must be <= 2 (got " + format_real(cfg.cfl) + ")");
+  cfg.dt_min = opt.nonnegative("kessler_dt_min", 1e-9, "us", "a stable step below this stops the run (dt collapse)");
+  cfg.dt_fixed = opt.nonnegative("kessler_dt_fixed", 0, "us", "fixed step replacing the stable-step rule (0: off)");
+  cfg.history_interval = opt.integer("kessler_history_interval", 10, "steps between history.csv lines", 1);
+  cfg.progress_interval = opt.nonnegative("kessler_progress_interval", 5, "s", "wall time between progress lines (0: off)");
+  cfg.max_steps = opt.integer("kessler_max_steps", -1, "stop after this many steps (-1: no limit)", -1);
+  cfg.rezone_interval = opt.integer("kessler_rezone_interval", 0, "steps between rezoning passes that delete particles outside -kessler_rezone_box (0: off)");
+  const auto box = opt.reals("kessler_rezone_box", "", "cm", "control volume xmin,ymin,zmin,xmax,ymax,zmax of the rezoner");
+  if (cfg.rezone_interval > 0) {
+    if (box.size() != 6) throw InputError("-kessler_rezone_box needs six numbers xmin,ymin,zmin,xmax,ymax,zmax");
+    for (int d = 0; d < 3; ++d)
+      if (!(box[d] < box[d + 3])) throw InputError("-kessler_rezone_box: min must be below max on every axis");
+    std::copy(box.begin(), box.end(), cfg.rezone_box);
+  } else if (!box.empty()) {
+    throw InputError("-kessler_rezone_box given without -kessler_rezone_interval");
+  }
+
+  // Model coefficients (method.md §3, §6, §10). "report" restores the report's values.
+  const std::string coefs = opt.choice("kessler_coefficients", "calibrated", {"calibrated", "report"},
+                                       "coefficient set: calibrated (composite bulk modulus matches the EOS) or the report's");
+  const bool report = coefs == "report";
+  ModelSettings ms;
+  ms.pair.viscosity = opt.nonnegative("kessler_viscosity", 0.01, "", "c0, pair viscosity coefficient");
+  ms.pair.bulk_viscosity = opt.nonnegative("kessler_bulk_viscosity", 0.01, "", "c1, particle bulk viscosity coefficient");
+  ms.pair.conduction = opt.nonnegative("kessler_conduction", 0.1, "", "c2, numerical conduction coefficient");
+  ms.pair.contact_stiffness = opt.positive("kessler_contact_stiffness", report ? 1.0 : 100.0, "", "c3, contact penalty coefficient");
+  ms.pair.contact_xi = opt.positive("kessler_contact_xi", report ? 0.9 : touching_contact_factor(), "",
+                                    "xi, contact distance factor (default: nearest BCC neighbours touch at rest)");
+  ms.pair.series = opt.choice("kessler_contact_springs", "series", {"series", "parallel"}, "penalty stiffness of a pair") == "series";
+  ms.pair.stiffening = opt.boolean("kessler_contact_stiffening", !report, "penalty stiffness follows K(rho) = K0 (rho/rho0)^K'");
+  ms.skin = opt.positive("kessler_skin", 0.1, "", "Verlet skin of the neighbour list, fraction of the largest reference radius");
+
+  // Scene
+  opt.document("<body>_shape", "sphere", "", "sphere, box, cylinder, hollow_sphere, hollow_cylinder");
+  opt.document("<body>_center", "0,0,0", "cm", "centre of the body");
+  opt.document("<body>_diameter", "-", "cm", "outer diameter (sphere, cylinder, hollow shapes)");
+  opt.document("<body>_inner_diameter", "-", "cm", "inner diameter (hollow shapes)");
+  opt.document("<body>_length", "-", "cm", "length along the axis (cylinders)");
+  opt.document("<body>_axis", "0,0,1", "", "cylinder axis");
+  opt.document("<body>_size", "-", "cm", "box edge lengths lx,ly,lz");
+  opt.document("<body>_material", "-", "", "material name (built-in, or an ideal gas defined by -material_NAME_gamma)");
+  opt.document("<body>_velocity", "0,0,0", "km/s", "initial velocity");
+  opt.document("<body>_spacing", "-", "cm", "BCC cube edge a (each body its own resolution)");
+  opt.document("<body>_temperature", "reference", "K", "initial temperature (default: the material's reference)");
+  opt.document("material_<name>_<param>", "table", "", "override a material parameter (see README)");
+
+  cfg.body_names = opt.list("scene_bodies", "", "names of the bodies of the scene, comma separated");
+  if (cfg.help) {
+    // -help: list the options and stop before anything is built or written.
+    PetscFunctionReturn(0);
+  }
+  if (cfg.body_names.empty()) throw InputError("no scene: give -scene_bodies (or -options_file runs/<scene>.opts)");
+  std::set<std::string> seen;
+  std::vector<std::string> material_names;
+  std::vector<Material> materials;
+  for (const auto& b : cfg.body_names) {
+    if (!seen.insert(b).second) throw InputError("-scene_bodies: body '" + b + "' given twice");
+    for (char ch : b)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'))
+        throw InputError("-scene_bodies: body name '" + b + "' may hold only letters, digits and _");
+    BodySpec spec;
+    BodyGeometry& g = spec.geometry;
+    g.name = b;
+    const std::string pre = b + "_";
+    const std::string shape = opt.choice(pre + "shape", "sphere", shape_names(), "shape of body " + b);
+    g.shape = parse_shape(shape);
+    g.center = opt.vector3(pre + "center", Eigen::Vector3d::Zero(), "cm", "centre of body " + b);
+    g.diameter = opt.real(pre + "diameter", 0, "cm", "outer diameter");
+    g.inner_diameter = opt.real(pre + "inner_diameter", 0, "cm", "inner diameter");
+    g.length = opt.real(pre + "length", 0, "cm", "length along the axis");
+    g.axis = opt.vector3(pre + "axis", Eigen::Vector3d(0, 0, 1), "", "cylinder axis");
+    g.size = opt.vector3(pre + "size", Eigen::Vector3d::Zero(), "cm", "box edge lengths");
+    if (!opt.has(pre + "spacing")) throw InputError("-" + pre + "spacing is required (BCC cube edge, cm)");
+    g.spacing = opt.real(pre + "spacing", 0, "cm", "BCC cube edge");
+    if (!opt.has(pre + "material")) throw InputError("-" + pre + "material is required");
+    const std::string mat = opt.string(pre + "material", "", "material");
+    spec.velocity = opt.vector3(pre + "velocity", Eigen::Vector3d::Zero(), "km/s", "initial velocity") *
+                    units::velocity_from_km_per_s;
+    spec.temperature = opt.real(pre + "temperature", 0, "K", "initial temperature");
+    if (spec.temperature < 0) throw InputError("-" + pre + "temperature must be > 0 (got " + format_real(spec.temperature) + ")");
+    try {
+      validate_geometry(g);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
+    auto it = std::find(material_names.begin(), material_names.end(), mat);
+    if (it == material_names.end()) {
+      materials.push_back(resolve_material(opt, mat, "-" + pre + "material"));
+      material_names.push_back(mat);
+      spec.material = static_cast<int>(materials.size() - 1);
+    } else {
+      spec.material = static_cast<int>(it - material_names.begin());
+    }
+    cfg.bodies.push_back(spec);
+  }
+  std::vector<SymmetryPlane> planes = read_symmetry(opt);
+
+  // Every kessler-looking option must have been read: a misspelt name is an error, not a default.
+  std::vector<std::string> prefixes = {"kessler_", "scene_", "material_"};
+  for (const auto& b : cfg.body_names) prefixes.push_back(b + "_");
+  opt.reject_unused(prefixes);
+
+  std::vector<MaterialModel> models;
+  for (const auto& m : materials) {
+    try {
+      models.emplace_back(m);
+    } catch (const std::exception& e) {
+      throw InputError("material '" + m.name + "': " + e.what());
+    }
+  }
+  try {
+    ctx->model = std::make_unique<HydroModel>(std::move(models), ms, MirrorImages(planes));
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace kessler

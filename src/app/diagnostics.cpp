@@ -1,0 +1,140 @@
+// Diagnostics and output: particle frames, history.csv, progress lines, summary.json.
+#include <cmath>
+#include <sstream>
+
+#include "kessler/app.hpp"
+#include "kessler/units.hpp"
+
+namespace kessler {
+
+PetscErrorCode DescribeParticle(AppCtx* ctx, std::size_t i, std::string* text) {
+  PetscFunctionBeginUser;
+  std::ostringstream s;
+  if (ctx->fields_held && i < ctx->view.n) {
+    const int body = ctx->view.body[i];
+    s << "particle id " << ctx->view.id[i] << " (body '" << ctx->config.body_names.at(body) << "')";
+  } else {
+    s << "local particle " << i;
+  }
+  *text = s.str();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode WriteParticleFrame(AppCtx* ctx, double time, long step) {
+  PetscFunctionBeginUser;
+  PetscCall(HoldConstantFields(ctx));
+  const ParticleView& v = ctx->view;
+  const std::size_t n = v.n;
+  const PetscScalar* x;
+  PetscCall(VecGetArrayRead(ctx->X, &x));
+  ctx->model->evaluate_thermo(v, x);
+  const HydroModel::Thermo& th = ctx->model->thermo();
+  std::vector<double> pos(3 * n), vel(3 * n), rho(n), P(n), T(n), e(n);
+  std::vector<long long> id(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const PetscScalar* b = x + i * state::block;
+    for (int d = 0; d < 3; ++d) {
+      pos[3 * i + d] = b[state::c + d];
+      vel[3 * i + d] = b[state::p + d] / v.mass[i] * units::velocity_to_km_per_s;
+    }
+    rho[i] = th.density[i];
+    P[i] = th.pressure[i] * units::pressure_to_GPa;
+    T[i] = th.temperature[i];
+    e[i] = th.specific_energy[i] * units::specific_energy_to_J_per_kg;
+    id[i] = v.id[i];
+  }
+  PetscCall(VecRestoreArrayRead(ctx->X, &x));
+  ParticleFrame f;
+  f.time_us = time;
+  f.step = step;
+  f.n_local = n;
+  f.position_cm = pos.data();
+  f.velocity_km_s = vel.data();
+  f.density_g_cm3 = rho.data();
+  f.pressure_GPa = P.data();
+  f.temperature_K = T.data();
+  f.specific_energy_J_kg = e.data();
+  f.material = v.material;
+  f.body = v.body;
+  f.id = id.data();
+  ctx->particle_output->write(f);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RecordHistory(AppCtx* ctx, double time, long step, double dt) {
+  PetscFunctionBeginUser;
+  PetscCall(HoldConstantFields(ctx));
+  const PetscScalar* x;
+  PetscCall(VecGetArrayRead(ctx->X, &x));
+  const EnergyBalance b = ctx->model->balance(ctx->view, x);
+  PetscCall(VecRestoreArrayRead(ctx->X, &x));
+  const double error = b.total() + ctx->removed_energy - ctx->initial.total();
+  ctx->max_energy_error = std::max(ctx->max_energy_error, std::abs(error));
+  ctx->last_total = b.total();
+  if (b.entropy < ctx->last_entropy) {
+    ctx->entropy_decreased = true;
+    ctx->min_entropy_change = std::min(ctx->min_entropy_change, b.entropy - ctx->last_entropy);
+  }
+  ctx->last_entropy = b.entropy;
+  using namespace units;
+  ctx->history->append({time, static_cast<double>(step), dt, static_cast<double>(b.particles),
+                        b.kinetic * energy_to_J, b.internal * energy_to_J, b.contact * energy_to_J,
+                        b.total() * energy_to_J, ctx->removed_energy * energy_to_J, error * energy_to_J,
+                        b.momentum[0] * momentum_to_SI, b.momentum[1] * momentum_to_SI,
+                        b.momentum[2] * momentum_to_SI, b.entropy * entropy_to_J_per_K, b.mass});
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ReportProgress(AppCtx* ctx, double time, long step, bool force) {
+  PetscFunctionBeginUser;
+  const auto now = std::chrono::steady_clock::now();
+  const double since = std::chrono::duration<double>(now - ctx->timers.last_progress).count();
+  if (!force && (ctx->config.progress_interval <= 0 || since < ctx->config.progress_interval)) PetscFunctionReturn(0);
+  ctx->timers.last_progress = now;
+  const double wall = std::chrono::duration<double>(now - ctx->timers.start).count();
+  const double rate = wall > 0 ? step / wall : 0;
+  const double frac = time / ctx->config.max_time;
+  const double eta = frac > 0 ? wall * (1 - frac) / frac : 0;
+  PetscCall(PetscPrintf(ctx->comm, "kessler: t = %.5g us (%5.1f %%)  step %ld  dt %.3g us  %.1f steps/s  %.3g particle-steps/s  ETA %.0f s\n",
+                        time, 100 * frac, step, ctx->next_dt, rate, wall > 0 ? ctx->particle_steps / wall : 0.0, eta));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step) {
+  PetscFunctionBeginUser;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx->timers.start).count();
+  const double scale = ctx->initial.kinetic > 0 ? ctx->initial.kinetic : std::abs(ctx->initial.total());
+  const double final_error = ctx->last_total + ctx->removed_energy - ctx->initial.total();
+  TSType type;
+  PetscCall(TSGetType(ctx->ts, &type));
+  std::string scheme = type;
+  if (scheme == TSRK) {
+    TSRKType rk;
+    PetscCall(TSRKGetType(ctx->ts, &rk));
+    scheme += std::string(" ") + rk;
+  }
+  PetscInt n;
+  PetscCall(LocalParticleCount(ctx, &n));
+  write_summary_json(ctx->comm, ctx->config.output_dir + "/" + kSummaryFileName,
+                     {{"wall_time_s", wall},
+                      {"time_us", time},
+                      {"steps", static_cast<double>(step)},
+                      {"particles", static_cast<double>(n)},
+                      {"rhs_evaluations", static_cast<double>(ctx->rhs_evaluations)},
+                      {"particle_steps_per_s", wall > 0 ? ctx->particle_steps / wall : 0.0},
+                      {"initial_total_J", ctx->initial.total() * units::energy_to_J},
+                      {"initial_kinetic_J", ctx->initial.kinetic * units::energy_to_J},
+                      {"removed_J", ctx->removed_energy * units::energy_to_J},
+                      {"energy_error_J", final_error * units::energy_to_J},
+                      {"energy_error_relative", scale > 0 ? final_error / scale : 0.0},
+                      {"max_energy_error_relative", scale > 0 ? ctx->max_energy_error / scale : 0.0},
+                      {"entropy_decreased", ctx->entropy_decreased ? 1.0 : 0.0},
+                      {"exit_status", static_cast<double>(ctx->exit_status)}},
+                     {{"ts_type", scheme}, {"output_dir", ctx->config.output_dir}});
+  PetscCall(PetscPrintf(ctx->comm, "kessler: done: t = %g us, %ld steps, wall %.2f s, energy error %.3e of the initial %s\n",
+                        time, step, wall, scale > 0 ? final_error / scale : 0.0,
+                        ctx->initial.kinetic > 0 ? "kinetic energy" : "total energy"));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace kessler

@@ -1,0 +1,590 @@
+// Output files: particle snapshots (parallel HDF5 + XDMF), history.csv, summary.json.
+#include "kessler/output.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#ifndef H5_HAVE_PARALLEL
+#error "kessler output needs a parallel HDF5 (e.g. -I/usr/include/hdf5/openmpi)"
+#endif
+
+namespace kessler {
+namespace {
+
+// ---------------------------------------------------------------- MPI helpers
+
+int comm_rank(MPI_Comm comm) {
+  int r = 0;
+  MPI_Comm_rank(comm, &r);
+  return r;
+}
+
+MPI_Comm dup_comm(MPI_Comm comm) {
+  // A private duplicate keeps our collectives apart from the caller's messages.
+  MPI_Comm out = MPI_COMM_NULL;
+  MPI_Comm_dup(comm, &out);
+  return out;
+}
+
+void free_comm(MPI_Comm* comm) {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (!finalized && *comm != MPI_COMM_NULL) MPI_Comm_free(comm);
+  *comm = MPI_COMM_NULL;
+}
+
+// Collective. Throws on every rank if any rank has a non-empty error; the message is that of
+// the lowest failing rank, so all ranks report the same cause.
+void agree(MPI_Comm comm, const std::string& local_error) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  int mine = local_error.empty() ? size : rank, first = size;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
+  if (first == size) return;
+  std::string msg = local_error;
+  int len = static_cast<int>(msg.size());
+  MPI_Bcast(&len, 1, MPI_INT, first, comm);
+  msg.resize(static_cast<std::size_t>(len));
+  MPI_Bcast(msg.data(), len, MPI_CHAR, first, comm);
+  if (size > 1) msg = "[rank " + std::to_string(first) + "] " + msg;
+  throw std::runtime_error(msg);
+}
+
+// Runs f on rank 0 only and makes its failure (an exception) everyone's failure.
+template <class F>
+void on_rank0(MPI_Comm comm, F&& f) {
+  std::string error;
+  if (comm_rank(comm) == 0) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      error = e.what();
+      if (error.empty()) error = "unknown error";
+    }
+  }
+  agree(comm, error);
+}
+
+// ---------------------------------------------------------------- HDF5 helpers
+
+// HDF5 prints its error stack to stderr by default; we put the cause into the exception
+// instead. Scoped so that other HDF5 users (PETSc viewers) keep their setting.
+class H5QuietErrors {
+ public:
+  H5QuietErrors() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~H5QuietErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  H5QuietErrors(const H5QuietErrors&) = delete;
+  H5QuietErrors& operator=(const H5QuietErrors&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+herr_t collect_error(unsigned, const H5E_error2_t* e, void* out) {
+  auto* lines = static_cast<std::vector<std::string>*>(out);
+  lines->push_back(std::string(e->func_name ? e->func_name : "?") + ": " +
+                   (e->desc ? e->desc : ""));
+  return 0;
+}
+
+// The top (API) and bottom (root cause) entries of the current HDF5 error stack.
+std::string h5_error_text() {
+  std::vector<std::string> lines;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_error, &lines);
+  H5Eclear2(H5E_DEFAULT);
+  if (lines.empty()) return "";
+  if (lines.size() == 1) return " (" + lines.front() + ")";
+  return " (" + lines.front() + "; cause: " + lines.back() + ")";
+}
+
+[[noreturn]] void h5_fail(const std::string& call, const std::string& file) {
+  throw std::runtime_error(call + " failed for " + file + h5_error_text());
+}
+
+hid_t h5_check(hid_t id, const std::string& call, const std::string& file) {
+  if (id < 0) h5_fail(call, file);
+  return id;
+}
+
+void h5_check_status(herr_t status, const std::string& call, const std::string& file) {
+  if (status < 0) h5_fail(call, file);
+}
+
+// Owns one HDF5 identifier; closes it with the matching H5?close.
+class H5Handle {
+ public:
+  H5Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~H5Handle() { reset(); }
+  H5Handle(const H5Handle&) = delete;
+  H5Handle& operator=(const H5Handle&) = delete;
+  hid_t get() const { return id_; }
+  // Explicit close so that a failing close (the flush of a file) is reported.
+  herr_t reset() {
+    herr_t status = 0;
+    if (id_ >= 0) status = close_(id_);
+    id_ = -1;
+    return status;
+  }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void write_string_attribute(hid_t obj, const char* name, const std::string& value,
+                            const std::string& file) {
+  H5Handle type(h5_check(H5Tcopy(H5T_C_S1), "H5Tcopy", file), H5Tclose);
+  h5_check_status(H5Tset_size(type.get(), value.empty() ? 1 : value.size()), "H5Tset_size", file);
+  h5_check_status(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), "H5Tset_strpad", file);
+  H5Handle space(h5_check(H5Screate(H5S_SCALAR), "H5Screate", file), H5Sclose);
+  const std::string call = std::string("H5Acreate2(") + name + ")";
+  H5Handle attr(h5_check(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                         call, file),
+                H5Aclose);
+  h5_check_status(H5Awrite(attr.get(), type.get(), value.c_str()),
+                  std::string("H5Awrite(") + name + ")", file);
+}
+
+void write_scalar_attribute(hid_t obj, const char* name, hid_t file_type, hid_t mem_type,
+                            const void* value, const std::string& file) {
+  H5Handle space(h5_check(H5Screate(H5S_SCALAR), "H5Screate", file), H5Sclose);
+  H5Handle attr(h5_check(H5Acreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                         std::string("H5Acreate2(") + name + ")", file),
+                H5Aclose);
+  h5_check_status(H5Awrite(attr.get(), mem_type, value), std::string("H5Awrite(") + name + ")",
+                  file);
+}
+
+// Collective: creates group/name with n_total x ncomp elements (1-D when ncomp == 1) and writes
+// this rank's n_local rows at row offset, all ranks together (collective MPI-IO).
+void write_dataset(hid_t group, const std::string& group_name, const std::string& name,
+                   hid_t file_type, hid_t mem_type, const void* data, hsize_t ncomp,
+                   hsize_t offset, hsize_t n_local, hsize_t n_total, hid_t dxpl,
+                   const char* units, const std::string& file) {
+  const std::string where = group_name + "/" + name;
+  const int rank = ncomp == 1 ? 1 : 2;
+  const hsize_t dims[2] = {n_total, ncomp};
+  H5Handle fspace(h5_check(H5Screate_simple(rank, dims, nullptr), "H5Screate_simple(" + where + ")",
+                           file),
+                  H5Sclose);
+  H5Handle dset(h5_check(H5Dcreate2(group, name.c_str(), file_type, fspace.get(), H5P_DEFAULT,
+                                    H5P_DEFAULT, H5P_DEFAULT),
+                         "H5Dcreate2(" + where + ")", file),
+                H5Dclose);
+  // A rank without particles still takes part in the collective write, selecting nothing.
+  const hsize_t mdims[2] = {n_local > 0 ? n_local : 1, ncomp};
+  H5Handle mspace(h5_check(H5Screate_simple(rank, mdims, nullptr), "H5Screate_simple", file),
+                  H5Sclose);
+  if (n_local > 0) {
+    const hsize_t start[2] = {offset, 0}, count[2] = {n_local, ncomp};
+    h5_check_status(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start, nullptr, count,
+                                        nullptr),
+                    "H5Sselect_hyperslab(" + where + ")", file);
+  } else {
+    h5_check_status(H5Sselect_none(fspace.get()), "H5Sselect_none(" + where + ")", file);
+    h5_check_status(H5Sselect_none(mspace.get()), "H5Sselect_none(" + where + ")", file);
+  }
+  // An empty dataset has no storage to write to (HDF5 fails with "addr overflow"); n_total is
+  // the same on all ranks, so all skip the collective write together.
+  if (n_total > 0) {
+    static const double dummy[3] = {0, 0, 0};  // HDF5 rejects a null buffer even for no elements
+    h5_check_status(H5Dwrite(dset.get(), mem_type, mspace.get(), fspace.get(), dxpl,
+                             data ? data : dummy),
+                    "H5Dwrite(" + where + ")", file);
+  }
+  if (units) write_string_attribute(dset.get(), "units", units, file);
+  h5_check_status(dset.reset(), "H5Dclose(" + where + ")", file);
+}
+
+// ---------------------------------------------------------------- file helpers
+
+std::string join_path(const std::string& dir, const std::string& name) {
+  if (dir.empty()) return name;
+  return dir.back() == '/' ? dir + name : dir + "/" + name;
+}
+
+std::string format_double(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// Writes text to path via path.tmp + fsync + rename, so readers see the old or the new file,
+// never a partial one (rename within a directory is atomic on POSIX file systems).
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) throw std::runtime_error("fopen failed for " + tmp + ": " + std::strerror(errno));
+  bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  ok = std::fflush(f) == 0 && ok;
+  ok = ::fsync(fileno(f)) == 0 && ok;  // the data must be on disk before the rename is
+  const int saved = errno;
+  ok = std::fclose(f) == 0 && ok;
+  if (!ok) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("writing " + tmp + " failed: " + std::strerror(saved));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    std::remove(tmp.c_str());
+    throw std::runtime_error("rename " + tmp + " -> " + path + " failed: " + std::strerror(e));
+  }
+}
+
+const char* const kBuiltinDatasets[] = {"position", "velocity", "density", "pressure",
+                                        "temperature", "specific_internal_energy", "material",
+                                        "body", "id", "connectivity"};
+
+bool valid_field_name(const std::string& name) {
+  // Restricted so that names need no escaping in HDF5 paths or XML.
+  if (name.empty()) return false;
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+std::string group_name_for(long step) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "step_%08ld", step);
+  return buf;
+}
+
+// This rank's problems with a frame (empty if none).
+std::string check_frame(const ParticleFrame& f) {
+  if (!std::isfinite(f.time_us)) return "ParticleOutput::write: time_us is not finite";
+  if (f.step < 0) return "ParticleOutput::write: negative step " + std::to_string(f.step);
+  if (f.n_local > 0) {
+    if (!f.position_cm || !f.velocity_km_s || !f.density_g_cm3 || !f.pressure_GPa ||
+        !f.temperature_K || !f.specific_energy_J_kg || !f.material || !f.body || !f.id)
+      return "ParticleOutput::write: null field pointer with n_local = " +
+             std::to_string(f.n_local);
+  }
+  std::set<std::string> seen(std::begin(kBuiltinDatasets), std::end(kBuiltinDatasets));
+  for (const auto& [name, data] : f.extra_scalars) {
+    if (!valid_field_name(name))
+      return "ParticleOutput::write: extra field name '" + name + "' is not [A-Za-z0-9_]+";
+    if (!seen.insert(name).second)
+      return "ParticleOutput::write: extra field name '" + name +
+             "' repeats or clashes with a built-in dataset";
+    if (f.n_local > 0 && !data)
+      return "ParticleOutput::write: null pointer for extra field '" + name + "'";
+  }
+  return "";
+}
+
+// A string that must be the same on all ranks for the frame to be consistent.
+std::string frame_signature(const ParticleFrame& f) {
+  std::string s = format_double(f.time_us) + "|" + std::to_string(f.step);
+  for (const auto& extra : f.extra_scalars) s += "|" + extra.first;
+  return s;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- ParticleOutput
+
+ParticleOutput::ParticleOutput(MPI_Comm comm, const std::string& dir)
+    : comm_(dup_comm(comm)),
+      rank_(comm_rank(comm)),
+      dir_(dir),
+      h5_path_(join_path(dir, kParticleFileName)),
+      xdmf_path_(join_path(dir, kXdmfFileName)) {}
+
+ParticleOutput::~ParticleOutput() { free_comm(&comm_); }
+
+void ParticleOutput::write(const ParticleFrame& frame) {
+  // Everything that could make ranks disagree is checked before the first collective HDF5 call.
+  std::string error = check_frame(frame);
+  {
+    std::string sig = frame_signature(frame);
+    int len = static_cast<int>(sig.size());
+    MPI_Bcast(&len, 1, MPI_INT, 0, comm_);
+    std::string root_sig(static_cast<std::size_t>(len), '\0');
+    if (rank_ == 0) root_sig = sig;
+    MPI_Bcast(root_sig.data(), len, MPI_CHAR, 0, comm_);
+    if (error.empty() && sig != root_sig)
+      error = "ParticleOutput::write: time, step or extra field names differ from rank 0's (" +
+              sig + " vs " + root_sig + ")";
+  }
+  agree(comm_, error);
+
+  unsigned long long n_local = frame.n_local, offset = 0, n_total = 0;
+  MPI_Exscan(&n_local, &offset, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm_);
+  if (rank_ == 0) offset = 0;  // MPI_Exscan leaves rank 0's result undefined
+  MPI_Allreduce(&n_local, &n_total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm_);
+
+  const std::string group = group_name_for(frame.step);
+  write_hdf5(frame, group, offset, n_total);
+
+  // The group of this step was replaced, and no two grids may share a time: drop both.
+  Entry entry{group, frame.time_us, n_total, {}};
+  for (const auto& extra : frame.extra_scalars) entry.extras.push_back(extra.first);
+  std::vector<Entry> kept;
+  for (auto& e : entries_)
+    if (e.group != group && e.time_us != frame.time_us) kept.push_back(std::move(e));
+  kept.push_back(std::move(entry));
+  entries_ = std::move(kept);
+
+  // After the HDF5 file is closed, so the XDMF never points at data not yet on disk.
+  on_rank0(comm_, [&] { write_xdmf(); });
+}
+
+void ParticleOutput::write_hdf5(const ParticleFrame& f, const std::string& group_name,
+                                unsigned long long offset, unsigned long long n_total) {
+  H5QuietErrors quiet;
+  const std::string& file = h5_path_;
+  H5Handle fapl(h5_check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate(FILE_ACCESS)", file), H5Pclose);
+  h5_check_status(H5Pset_fapl_mpio(fapl.get(), comm_, MPI_INFO_NULL), "H5Pset_fapl_mpio", file);
+  // Truncate on this object's first write (a fresh run), append afterwards.
+  H5Handle h5(created_ ? h5_check(H5Fopen(file.c_str(), H5F_ACC_RDWR, fapl.get()), "H5Fopen", file)
+                       : h5_check(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+                                  "H5Fcreate", file),
+              H5Fclose);
+  created_ = true;
+
+  // Rewriting a step (same name) replaces its group: the particle count may have changed.
+  const htri_t exists = H5Lexists(h5.get(), group_name.c_str(), H5P_DEFAULT);
+  h5_check_status(exists, "H5Lexists(" + group_name + ")", file);
+  if (exists > 0)
+    h5_check_status(H5Ldelete(h5.get(), group_name.c_str(), H5P_DEFAULT),
+                    "H5Ldelete(" + group_name + ")", file);
+  H5Handle group(h5_check(H5Gcreate2(h5.get(), group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT,
+                                     H5P_DEFAULT),
+                          "H5Gcreate2(" + group_name + ")", file),
+                 H5Gclose);
+  const long long step = f.step, particles = static_cast<long long>(n_total);
+  write_scalar_attribute(group.get(), "time_us", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &f.time_us,
+                         file);
+  write_scalar_attribute(group.get(), "step", H5T_STD_I64LE, H5T_NATIVE_LLONG, &step, file);
+  write_scalar_attribute(group.get(), "particles", H5T_STD_I64LE, H5T_NATIVE_LLONG, &particles,
+                         file);
+
+  H5Handle dxpl(h5_check(H5Pcreate(H5P_DATASET_XFER), "H5Pcreate(DATASET_XFER)", file), H5Pclose);
+  h5_check_status(H5Pset_dxpl_mpio(dxpl.get(), H5FD_MPIO_COLLECTIVE), "H5Pset_dxpl_mpio", file);
+
+  const hsize_t off = offset, n = f.n_local, N = n_total;
+  auto put = [&](const char* name, hid_t ftype, hid_t mtype, const void* data, hsize_t ncomp,
+                 const char* units) {
+    write_dataset(group.get(), group_name, name, ftype, mtype, data, ncomp, off, n, N, dxpl.get(),
+                  units, file);
+  };
+  const hid_t F64 = H5T_IEEE_F64LE, D = H5T_NATIVE_DOUBLE;
+  put("position", F64, D, f.position_cm, 3, "cm");
+  put("velocity", F64, D, f.velocity_km_s, 3, "km/s");
+  put("density", F64, D, f.density_g_cm3, 1, "g/cm^3");
+  put("pressure", F64, D, f.pressure_GPa, 1, "GPa");
+  put("temperature", F64, D, f.temperature_K, 1, "K");
+  put("specific_internal_energy", F64, D, f.specific_energy_J_kg, 1, "J/kg");
+  put("material", H5T_STD_I32LE, H5T_NATIVE_INT, f.material, 1, nullptr);
+  put("body", H5T_STD_I32LE, H5T_NATIVE_INT, f.body, 1, nullptr);
+  put("id", H5T_STD_I64LE, H5T_NATIVE_LLONG, f.id, 1, nullptr);
+  std::vector<long long> connectivity(f.n_local);
+  for (std::size_t i = 0; i < f.n_local; ++i)
+    connectivity[i] = static_cast<long long>(offset + i);
+  put("connectivity", H5T_STD_I64LE, H5T_NATIVE_LLONG, connectivity.data(), 1, nullptr);
+  for (const auto& [name, data] : f.extra_scalars) put(name.c_str(), F64, D, data, 1, nullptr);
+
+  dxpl.reset();
+  h5_check_status(group.reset(), "H5Gclose(" + group_name + ")", file);
+  fapl.reset();
+  h5_check_status(h5.reset(), "H5Fclose", file);
+}
+
+void ParticleOutput::write_xdmf() const {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n"
+       "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+       "<Xdmf Version=\"2.0\">\n"
+       "  <Domain>\n"
+       "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  // Plain contiguous datasets (no hyperslab DataItems): all of ParaView's XDMF readers take them.
+  auto item = [&](const Entry& e, const char* dataset, const char* type, int precision,
+                  bool vector) {
+    x << "          <DataItem Dimensions=\"" << e.n_total << (vector ? " 3" : "")
+      << "\" NumberType=\"" << type << "\" Precision=\"" << precision << "\" Format=\"HDF\">"
+      << kParticleFileName << ":/" << e.group << "/" << dataset << "</DataItem>\n";
+  };
+  auto attribute = [&](const Entry& e, const std::string& name, const char* type, int precision,
+                       bool vector) {
+    x << "        <Attribute Name=\"" << name << "\" AttributeType=\""
+      << (vector ? "Vector" : "Scalar") << "\" Center=\"Node\">\n";
+    item(e, name.c_str(), type, precision, vector);
+    x << "        </Attribute>\n";
+  };
+  for (const Entry& e : entries_) {
+    x << "      <Grid Name=\"" << e.group << "\" GridType=\"Uniform\">\n"
+      << "        <Time Value=\"" << format_double(e.time_us) << "\"/>\n"
+      << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.n_total
+      << "\" NodesPerElement=\"1\">\n";
+    item(e, "connectivity", "Int", 8, false);
+    x << "        </Topology>\n"
+      << "        <Geometry GeometryType=\"XYZ\">\n";
+    item(e, "position", "Float", 8, true);
+    x << "        </Geometry>\n";
+    attribute(e, "velocity", "Float", 8, true);
+    for (const char* name : {"density", "pressure", "temperature", "specific_internal_energy"})
+      attribute(e, name, "Float", 8, false);
+    attribute(e, "material", "Int", 4, false);
+    attribute(e, "body", "Int", 4, false);
+    attribute(e, "id", "Int", 8, false);
+    for (const auto& name : e.extras) attribute(e, name, "Float", 8, false);
+    x << "      </Grid>\n";
+  }
+  x << "    </Grid>\n"
+       "  </Domain>\n"
+       "</Xdmf>\n";
+  write_file_atomically(xdmf_path_, x.str());
+}
+
+// ---------------------------------------------------------------- HistoryWriter
+
+HistoryWriter::HistoryWriter(MPI_Comm comm, const std::string& path,
+                             std::vector<std::string> columns)
+    : comm_(dup_comm(comm)), rank_(comm_rank(comm)), path_(path), columns_(std::move(columns)) {
+  std::string error;
+  if (columns_.empty()) error = "HistoryWriter: no columns for " + path_;
+  for (const auto& c : columns_)
+    if (c.empty() || c.find_first_of(",\"\r\n") != std::string::npos)
+      error = "HistoryWriter: bad column name '" + c + "' for " + path_;
+  if (!error.empty()) {
+    free_comm(&comm_);
+    throw std::runtime_error(error);  // same arguments on all ranks: all throw
+  }
+  try {
+    on_rank0(comm_, [&] {
+      file_ = std::fopen(path_.c_str(), "w");
+      if (!file_)
+        throw std::runtime_error("HistoryWriter: fopen failed for " + path_ + ": " +
+                                 std::strerror(errno));
+      std::string header;
+      for (std::size_t i = 0; i < columns_.size(); ++i) header += (i ? "," : "") + columns_[i];
+      header += "\n";
+      if (std::fputs(header.c_str(), file_) < 0 || std::fflush(file_) != 0)
+        throw std::runtime_error("HistoryWriter: writing the header of " + path_ +
+                                 " failed: " + std::strerror(errno));
+    });
+  } catch (...) {
+    if (file_) std::fclose(file_);
+    file_ = nullptr;
+    free_comm(&comm_);
+    throw;
+  }
+}
+
+HistoryWriter::~HistoryWriter() {
+  if (file_) std::fclose(file_);
+  free_comm(&comm_);
+}
+
+void HistoryWriter::append(const std::vector<double>& values) {
+  on_rank0(comm_, [&] {
+    if (values.size() != columns_.size())
+      throw std::runtime_error("HistoryWriter::append: " + std::to_string(values.size()) +
+                               " values for " + std::to_string(columns_.size()) +
+                               " columns of " + path_);
+    std::string line;
+    for (std::size_t i = 0; i < values.size(); ++i) line += (i ? "," : "") + format_double(values[i]);
+    line += "\n";
+    if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0)
+      throw std::runtime_error("HistoryWriter::append: writing " + path_ +
+                               " failed: " + std::strerror(errno));
+  });
+}
+
+// ---------------------------------------------------------------- summary.json
+
+namespace {
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += static_cast<char>(c);  // UTF-8 passes through
+        }
+    }
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+void write_summary_json(MPI_Comm comm, const std::string& path,
+                        const std::vector<std::pair<std::string, double>>& numbers,
+                        const std::vector<std::pair<std::string, std::string>>& strings) {
+  on_rank0(comm, [&] {
+    std::set<std::string> keys;
+    std::string text = "{\n";
+    bool first = true;
+    auto add = [&](const std::string& key, const std::string& value) {
+      if (!keys.insert(key).second)
+        throw std::runtime_error("write_summary_json: duplicate key '" + key + "' for " + path);
+      text += (first ? "  " : ",\n  ") + json_string(key) + ": " + value;
+      first = false;
+    };
+    for (const auto& [k, v] : numbers) add(k, std::isfinite(v) ? format_double(v) : "null");
+    for (const auto& [k, v] : strings) add(k, json_string(v));
+    text += "\n}\n";
+    write_file_atomically(path, text);
+  });
+}
+
+// ---------------------------------------------------------------- directories
+
+bool make_output_directory(const std::string& dir, std::string* error) {
+  namespace fs = std::filesystem;
+  auto fail = [&](const std::string& msg) {
+    if (error) *error = msg;
+    return false;
+  };
+  if (dir.empty()) return fail("output directory name is empty");
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (fs::exists(st)) {
+    if (fs::is_directory(st)) return true;
+    return fail("output directory " + dir + " exists and is not a directory");
+  }
+  fs::create_directories(dir, ec);  // fails with "not a directory" when a parent is a file
+  if (ec) return fail("cannot create output directory " + dir + ": " + ec.message());
+  if (!fs::is_directory(dir, ec))
+    return fail("output directory " + dir + " was not created");
+  return true;
+}
+
+void remove_output_files(const std::string& dir) {
+  for (const char* name : {kParticleFileName, kXdmfFileName, kHistoryFileName, kSummaryFileName}) {
+    const std::string path = join_path(dir, name);
+    std::remove(path.c_str());
+    std::remove((path + ".tmp").c_str());
+  }
+}
+
+}  // namespace kessler

@@ -1,0 +1,86 @@
+// CreateScene: generate the particles, check the scene, report it, fill the swarm.
+#include <unistd.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "kessler/app.hpp"
+#include "kessler/units.hpp"
+
+namespace kessler {
+
+namespace {
+// Bytes a particle costs in a run: state, TS work vectors, model arrays, neighbour pairs.
+constexpr double bytes_per_particle = 2048;
+}  // namespace
+
+PetscErrorCode CreateScene(AppCtx* ctx) {
+  PetscFunctionBeginUser;
+  const RunConfig& cfg = ctx->config;
+  HydroModel& model = *ctx->model;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(ctx->comm, &rank));
+
+  // Refuse before generating anything a scene that cannot fit in memory.
+  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  double estimate = 0;
+  std::size_t largest = 0;
+  double largest_count = -1;
+  for (std::size_t b = 0; b < cfg.bodies.size(); ++b) {
+    double count;
+    try {
+      count = static_cast<double>(estimate_site_count(cfg.bodies[b].geometry, model.mirrors().planes()));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
+    estimate += count;
+    if (count > largest_count) {
+      largest_count = count;
+      largest = b;
+    }
+  }
+  if (estimate * bytes_per_particle > 0.8 * memory) {
+    std::ostringstream s;
+    s << "the scene needs about " << estimate << " particles (" << estimate * bytes_per_particle / 1e9
+      << " GB), more than this machine's memory (" << memory / 1e9 << " GB) allows: increase -"
+      << cfg.bodies[largest].geometry.name << "_spacing";
+    throw InputError(s.str());
+  }
+
+  ParticleSet particles;
+  try {
+    particles = build_particles(cfg.bodies, model, &ctx->body_reports);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  for (const auto& r : ctx->body_reports)
+    if (r.particles == 0)
+      throw InputError("body '" + r.name + "' has no particles (is it on the discarded side of a symmetry plane, or smaller than its spacing?)");
+  if (particles.size() == 0) throw InputError("the scene has no particles");
+
+  // Bodies must not overlap at start: no pair may be pressed into contact.
+  const HydroModel::Overlap o = model.max_body_overlap(particles.view(), particles.state.data());
+  if (o.relative > 1e-6) {
+    const std::string a = cfg.body_names[particles.body[o.i]], b = cfg.body_names[particles.body[o.j]];
+    std::ostringstream s;
+    s << "bodies '" << a << "' and '" << b << "' overlap at start (particles " << particles.id[o.i] << " and "
+      << particles.id[o.j] << " are pressed together by " << o.relative * 100 << " % of their radii)";
+    if (a == b) s << ": a body may not overlap its own mirror image";
+    throw InputError(s.str());
+  }
+
+  PetscCall(PetscPrintf(ctx->comm, "kessler: %zu bodies, %zu particles\n", ctx->body_reports.size(), particles.size()));
+  for (std::size_t b = 0; b < ctx->body_reports.size(); ++b) {
+    const BodyReport& r = ctx->body_reports[b];
+    const BodySpec& spec = cfg.bodies[b];
+    PetscCall(PetscPrintf(ctx->comm,
+                          "  body %-12s %-16s %-9s particles %9zu  mass %.6g g  spacing %g cm  F0 %.6f  P0 %.4g GPa\n",
+                          r.name.c_str(), shape_name(spec.geometry.shape).c_str(),
+                          model.materials()[spec.material].material.name.c_str(), r.particles, r.mass,
+                          spec.geometry.spacing, r.stretch, r.pressure * units::pressure_to_GPa));
+  }
+  PetscCall(CreateSwarm(ctx, particles));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace kessler

@@ -1,0 +1,261 @@
+// Time stepping: the state Vec under a PETSc TS (default explicit RK2, any explicit type by
+// option), the stable step set before each step, per-step checks, segments between outputs
+// and rezoning passes.
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "kessler/app.hpp"
+#include "kessler/units.hpp"
+
+namespace kessler {
+
+namespace {
+
+PetscErrorCode FormRHS(TS ts, PetscReal t, Vec U, Vec F, void* ptr) {
+  (void)ts;
+  AppCtx* ctx = static_cast<AppCtx*>(ptr);
+  const PetscScalar* u;
+  PetscScalar* f;
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(U, &u));
+  PetscCall(VecGetArray(F, &f));
+  const bool ok = ctx->model->rhs(ctx->view, u, f);
+  PetscCall(VecRestoreArray(F, &f));
+  PetscCall(VecRestoreArrayRead(U, &u));
+  ctx->rhs_evaluations++;
+  ctx->stage_min_time = std::min(ctx->stage_min_time, ctx->model->characteristic_time());
+  if (!ok && !ctx->trouble) {
+    std::string who;
+    PetscCall(DescribeParticle(ctx, ctx->model->trouble().index, &who));
+    std::ostringstream s;
+    s << "numerical trouble at t = " << t << " us: " << ctx->model->trouble().criterion << " (value "
+      << ctx->model->trouble().value << ") at " << who;
+    ctx->trouble = true;
+    ctx->trouble_message = s.str();
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode PreStep(TS ts) {
+  AppCtx* ctx;
+  PetscReal t;
+  PetscFunctionBeginUser;
+  PetscCall(TSGetApplicationContext(ts, &ctx));
+  PetscCall(TSGetTime(ts, &t));
+  double dt = ctx->next_dt;
+  const double remaining = ctx->segment_end - t;
+  // Land exactly on the segment end (an output time) instead of stepping over it.
+  if (remaining <= dt * (1 + 1e-9)) dt = remaining;
+  else if (remaining < 2 * dt) dt = 0.5 * remaining;  // avoid a sliver step next
+  PetscCall(TSSetTimeStep(ts, dt));
+  ctx->stage_min_time = std::numeric_limits<double>::max();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StopRun(AppCtx* ctx, TS ts, const std::string& message) {
+  PetscFunctionBeginUser;
+  if (!ctx->trouble) {
+    ctx->trouble = true;
+    ctx->trouble_message = message;
+  }
+  PetscCall(TSSetConvergedReason(ts, TS_DIVERGED_STEP_REJECTED));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode PostStep(TS ts) {
+  AppCtx* ctx;
+  PetscReal t, dt;
+  PetscInt step;
+  PetscFunctionBeginUser;
+  PetscCall(TSGetApplicationContext(ts, &ctx));
+  PetscCall(TSGetTime(ts, &t));
+  PetscCall(TSGetTimeStep(ts, &dt));
+  PetscCall(TSGetStepNumber(ts, &step));
+  ctx->particle_steps += static_cast<double>(ctx->view.n);
+  if (ctx->trouble) {
+    PetscCall(StopRun(ctx, ts, ctx->trouble_message));
+    PetscFunctionReturn(0);
+  }
+  // The next step follows from the stage evaluations of this one (no extra RHS pass).
+  const double stable = ctx->config.cfl * ctx->stage_min_time;
+  ctx->next_dt = ctx->config.dt_fixed > 0 ? ctx->config.dt_fixed : stable;
+  if (ctx->config.dt_fixed == 0 && stable < ctx->config.dt_min) {
+    std::string who;
+    PetscCall(DescribeParticle(ctx, ctx->model->characteristic_particle(), &who));
+    std::ostringstream s;
+    s << "dt collapse at t = " << t << " us: stable step " << stable << " us is below -kessler_dt_min "
+      << ctx->config.dt_min << " us, limited by " << who;
+    PetscCall(StopRun(ctx, ts, s.str()));
+    PetscFunctionReturn(0);
+  }
+  if (step % ctx->config.history_interval == 0) PetscCall(RecordHistory(ctx, t, step, dt));
+  PetscCall(ReportProgress(ctx, t, step, false));
+  if (ctx->config.max_steps >= 0 && step >= ctx->config.max_steps) {
+    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_ITS));
+  }
+  if (ctx->config.rezone_interval > 0 && step % ctx->config.rezone_interval == 0) {
+    // Deletion changes the Vec size: end the segment, rezone, continue.
+    ctx->rezone_due = true;
+    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+  }
+  PetscFunctionReturn(0);
+}
+
+// First step of a segment after a resize or at start: the stable step of the current state.
+PetscErrorCode InitialStep(AppCtx* ctx) {
+  PetscFunctionBeginUser;
+  if (!ctx->work) PetscCall(VecDuplicate(ctx->X, &ctx->work));
+  ctx->stage_min_time = std::numeric_limits<double>::max();
+  PetscReal t;
+  PetscCall(TSGetTime(ctx->ts, &t));
+  PetscCall(FormRHS(ctx->ts, t, ctx->X, ctx->work, ctx));
+  ctx->next_dt = ctx->config.dt_fixed > 0 ? ctx->config.dt_fixed : ctx->config.cfl * ctx->stage_min_time;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Rezone(AppCtx* ctx, double t, long step) {
+  PetscFunctionBeginUser;
+  const double* box = ctx->config.rezone_box;
+  PetscInt n;
+  PetscCall(LocalParticleCount(ctx, &n));
+  std::vector<char> remove(n, 0);
+  const PetscScalar* x;
+  PetscCall(VecGetArrayRead(ctx->X, &x));
+  long count = 0;
+  for (PetscInt i = 0; i < n; ++i) {
+    const PetscScalar* c = x + i * state::block + state::c;
+    for (int d = 0; d < 3; ++d)
+      if (c[d] < box[d] || c[d] > box[d + 3]) remove[i] = 1;
+    count += remove[i];
+  }
+  PetscCall(VecRestoreArrayRead(ctx->X, &x));
+  long total = 0;
+  PetscCallMPI(MPI_Allreduce(&count, &total, 1, MPI_LONG, MPI_SUM, ctx->comm));
+  if (total == 0) PetscFunctionReturn(0);
+  // The energy the deleted particles take away stays in the balance as "removed".
+  PetscCall(HoldConstantFields(ctx));
+  PetscCall(VecGetArrayRead(ctx->X, &x));
+  const double before = ctx->model->balance(ctx->view, x).total();
+  PetscCall(VecRestoreArrayRead(ctx->X, &x));
+  PetscCall(RemoveParticles(ctx, remove));
+  PetscCall(HoldConstantFields(ctx));
+  PetscCall(VecGetArrayRead(ctx->X, &x));
+  const double after = ctx->model->balance(ctx->view, x).total();
+  PetscCall(VecRestoreArrayRead(ctx->X, &x));
+  ctx->removed_energy += before - after;
+  PetscCall(PetscPrintf(ctx->comm, "kessler: rezoning at t = %g us (step %ld) deleted %ld particles (%.6g J)\n", t, step,
+                        total, (before - after) * units::energy_to_J));
+  PetscCall(InitialStep(ctx));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+PetscErrorCode CreateTimeStepper(AppCtx* ctx) {
+  PetscFunctionBeginUser;
+  TS ts;
+  TSAdapt adapt;
+  PetscCall(TSCreate(ctx->comm, &ts));
+  PetscCall(TSSetProblemType(ts, TS_NONLINEAR));
+  PetscCall(TSSetType(ts, TSRK));
+  PetscCall(TSRKSetType(ts, TSRK2A));
+  PetscCall(TSSetRHSFunction(ts, nullptr, FormRHS, ctx));
+  PetscCall(TSSetApplicationContext(ts, ctx));
+  PetscCall(TSSetTime(ts, 0.0));
+  PetscCall(TSSetMaxTime(ts, ctx->config.max_time));
+  PetscCall(TSSetMaxSteps(ts, PETSC_MAX_INT));
+  PetscCall(TSSetExactFinalTime(ts, TS_EXACTFINALTIME_STEPOVER));
+  // The step comes from the stability rule (PreStep), not from an error estimate.
+  PetscCall(TSGetAdapt(ts, &adapt));
+  PetscCall(TSAdaptSetType(adapt, TSADAPTNONE));
+  PetscCall(TSSetPreStep(ts, PreStep));
+  PetscCall(TSSetPostStep(ts, PostStep));
+  PetscCall(TSSetFromOptions(ts));
+  PetscCall(TSSetSolution(ts, ctx->X));
+  TSType type;
+  PetscCall(TSGetType(ts, &type));
+  const std::string t = type;
+  if (t != TSEULER && t != TSRK && t != TSSSP)
+    throw InputError("-ts_type " + t + ": kessler integrates with explicit types (euler, rk, ssp)");
+  ctx->ts = ts;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RunSimulation(AppCtx* ctx) {
+  PetscFunctionBeginUser;
+  const RunConfig& cfg = ctx->config;
+  std::string error;
+  if (!make_output_directory(cfg.output_dir, &error)) throw InputError("-kessler_output_dir: " + error);
+  remove_output_files(cfg.output_dir);
+  ctx->particle_output = std::make_unique<ParticleOutput>(ctx->comm, cfg.output_dir);
+  ctx->history = std::make_unique<HistoryWriter>(
+      ctx->comm, cfg.output_dir + "/" + kHistoryFileName,
+      std::vector<std::string>{"time_us", "step", "dt_us", "particles", "kinetic_J", "internal_J", "contact_J",
+                               "total_J", "removed_J", "energy_error_J", "px", "py", "pz", "entropy_J_per_K",
+                               "mass_g"});
+  ctx->timers.start = ctx->timers.last_progress = std::chrono::steady_clock::now();
+
+  PetscCall(HoldConstantFields(ctx));
+  PetscCall(InitialStep(ctx));
+  if (ctx->trouble) {
+    PetscCall(PetscPrintf(ctx->comm, "kessler: %s\n", ctx->trouble_message.c_str()));
+    ctx->exit_status = 3;
+    PetscFunctionReturn(0);
+  }
+  {
+    const PetscScalar* x;
+    PetscCall(VecGetArrayRead(ctx->X, &x));
+    ctx->initial = ctx->model->balance(ctx->view, x);
+    PetscCall(VecRestoreArrayRead(ctx->X, &x));
+  }
+  ctx->last_entropy = ctx->initial.entropy;
+  PetscCall(RecordHistory(ctx, 0.0, 0, 0.0));
+  PetscCall(WriteParticleFrame(ctx, 0.0, 0));
+
+  double next_output = cfg.output_interval > 0 ? std::min(cfg.output_interval, cfg.max_time) : cfg.max_time;
+  PetscReal t = 0;
+  PetscInt step = 0;
+  bool done = false;
+  while (!done) {
+    ctx->segment_end = next_output;
+    PetscCall(TSSetMaxTime(ctx->ts, next_output));
+    PetscCall(HoldConstantFields(ctx));
+    PetscCall(TSSolve(ctx->ts, ctx->X));
+    PetscCall(TSGetTime(ctx->ts, &t));
+    PetscCall(TSGetStepNumber(ctx->ts, &step));
+    TSConvergedReason reason;
+    PetscCall(TSGetConvergedReason(ctx->ts, &reason));
+    if (ctx->trouble) {
+      PetscCall(PetscPrintf(ctx->comm, "kessler: %s\n", ctx->trouble_message.c_str()));
+      PetscCall(RecordHistory(ctx, t, step, 0.0));
+      PetscCall(WriteParticleFrame(ctx, t, step));
+      ctx->exit_status = 3;
+      break;
+    }
+    if (reason < 0) {
+      PetscCall(PetscPrintf(ctx->comm, "kessler: the time stepper stopped at t = %g us: %s\n", (double)t,
+                            TSConvergedReasons[reason]));
+      ctx->exit_status = 3;
+      break;
+    }
+    const bool at_output = t >= next_output * (1 - 1e-12);
+    const bool at_end = t >= cfg.max_time * (1 - 1e-12) || reason == TS_CONVERGED_ITS;
+    if (at_output || at_end) {
+      if (step % cfg.history_interval != 0) PetscCall(RecordHistory(ctx, t, step, 0.0));
+      PetscCall(WriteParticleFrame(ctx, t, step));
+      if (at_output) next_output = std::min(next_output + (cfg.output_interval > 0 ? cfg.output_interval : cfg.max_time), cfg.max_time);
+    }
+    if (at_end) done = true;
+    if (!done && ctx->rezone_due) {
+      ctx->rezone_due = false;
+      PetscCall(Rezone(ctx, t, step));
+    }
+  }
+  PetscCall(ReportProgress(ctx, t, step, true));
+  PetscCall(WriteSummary(ctx, t, step));
+  PetscCall(ReleaseConstantFields(ctx));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace kessler

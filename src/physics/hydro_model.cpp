@@ -1,0 +1,289 @@
+#include "kessler/hydro_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace kessler {
+
+MaterialModel::MaterialModel(const Material& m)
+    : material(m), eos(make_eos(m)), bulk_modulus(m.reference_bulk_modulus()),
+      modulus_exponent(m.bulk_modulus_exponent()) {}
+
+HydroModel::HydroModel(std::vector<MaterialModel> materials, ModelSettings settings, MirrorImages mirrors)
+    : materials_(std::move(materials)), settings_(settings), mirrors_(std::move(mirrors)) {
+  if (settings_.pair.contact_xi <= 0) throw std::invalid_argument("contact xi must be > 0");
+}
+
+void HydroModel::flag_trouble(std::size_t i, const char* criterion, double value) {
+  if (trouble_.found) return;
+  trouble_.found = true;
+  trouble_.index = i;
+  trouble_.criterion = criterion;
+  trouble_.value = value;
+}
+
+bool HydroModel::evaluate_thermo(const ParticleView& view, const double* X) {
+  trouble_ = Trouble{};
+  const std::size_t n = view.n;
+  n_real_ = n;
+  thermo_.density.resize(n);
+  thermo_.pressure.resize(n);
+  thermo_.temperature.resize(n);
+  thermo_.specific_energy.resize(n);
+  thermo_.sound_speed.resize(n);
+  side_.resize(n);
+  xyz_.resize(3 * n);
+  vel_.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* x = X + i * state::block;
+    const MaterialModel& mm = materials_[view.material[i]];
+    const double m = view.mass[i], h0 = view.h0[i];
+    double F = x[state::stretch];
+    for (int k = 0; k < state::block; ++k)
+      if (!std::isfinite(x[k])) {
+        flag_trouble(i, "non-finite state", x[k]);
+        break;
+      }
+    if (!(F > 0)) {
+      flag_trouble(i, "stretch F <= 0", F);
+      F = 1;
+    }
+    double rho = m / (reference_volume(h0) * F * F * F);
+    if (rho < mm.eos->min_density() || rho > mm.eos->max_density()) {
+      flag_trouble(i, "density outside the EOS range", rho);
+      rho = std::clamp(rho, mm.eos->min_density(), mm.eos->max_density());
+    }
+    const double s = std::isfinite(x[state::entropy]) ? x[state::entropy] / m : 0.0;
+    const ThermoState th = mm.eos->evaluate(rho, s);
+    const double cs = std::sqrt(th.cs2);
+    const double h = F * h0;
+    const double area = pi * h * h;
+    thermo_.density[i] = rho;
+    thermo_.pressure[i] = th.P;
+    thermo_.temperature[i] = th.theta;
+    thermo_.specific_energy[i] = th.e;
+    thermo_.sound_speed[i] = cs;
+    side_[i] = PairSide{h,
+                        h0,
+                        rho * cs * area,
+                        rho * cs * th.cv * area,
+                        th.theta,
+                        contact_modulus(mm.bulk_modulus, mm.modulus_exponent, h0, F, settings_.pair.stiffening)};
+    for (int d = 0; d < 3; ++d) {
+      xyz_[3 * i + d] = x[state::c + d];
+      vel_[3 * i + d] = x[state::p + d] / m;
+    }
+  }
+  return !trouble_.found;
+}
+
+void HydroModel::update_list(const ParticleView& view, const double* X) {
+  const std::size_t n = view.n;
+  const double xi_reach = std::max(1.0, settings_.pair.contact_xi);
+  bool rebuild = !list_valid_ || list_h_.size() != n;
+  if (!rebuild) {
+    double max_disp2 = 0, max_growth = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dx = xyz_[3 * i] - list_xyz_[3 * i], dy = xyz_[3 * i + 1] - list_xyz_[3 * i + 1],
+                   dz = xyz_[3 * i + 2] - list_xyz_[3 * i + 2];
+      max_disp2 = std::max(max_disp2, dx * dx + dy * dy + dz * dz);
+      max_growth = std::max(max_growth, side_[i].h - list_h_[i]);
+    }
+    // A pair can enter range only if the two particles closed in or grew by the skin.
+    rebuild = 2 * std::sqrt(max_disp2) + 2 * xi_reach * max_growth >= skin_;
+  }
+  if (rebuild) {
+    double max_h0 = 0, max_reach = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      max_h0 = std::max(max_h0, view.h0[i]);
+      max_reach = std::max(max_reach, xi_reach * side_[i].h);
+    }
+    skin_ = settings_.skin * max_h0;
+    mirrors_.select(xyz_.data(), n, view.flags, 2 * max_reach + skin_);
+    list_xyz_.assign(xyz_.begin(), xyz_.begin() + 3 * n);
+    list_h_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) list_h_[i] = side_[i].h;
+  }
+  // Images follow their sources.
+  const std::size_t n_img = mirrors_.count();
+  n_points_ = n + n_img;
+  xyz_.resize(3 * n_points_);
+  vel_.resize(3 * n_points_);
+  side_.resize(n_points_);
+  const auto& src = mirrors_.source();
+  for (std::size_t q = 0; q < n_img; ++q) {
+    const std::size_t g = n + q, s = static_cast<std::size_t>(src[q]);
+    mirrors_.place(q, &xyz_[3 * s], &vel_[3 * s], &xyz_[3 * g], &vel_[3 * g]);
+    side_[g] = side_[s];
+  }
+  if (rebuild) {
+    reach_.resize(n_points_);
+    for (std::size_t k = 0; k < n_points_; ++k) reach_[k] = xi_reach * side_[k].h;
+    list_.build(xyz_.data(), reach_.data(), n, n_points_, skin_);
+    list_valid_ = true;
+  }
+}
+
+bool HydroModel::prepare(const ParticleView& view, const double* X) {
+  const bool ok = evaluate_thermo(view, X);
+  update_list(view, X);
+  return ok;
+}
+
+bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
+  const bool ok = prepare(view, X);
+  const std::size_t n = view.n;
+  const PairCoefficients& coef = settings_.pair;
+  force_.assign(3 * n, 0.0);
+  stretch_force_.assign(n, 0.0);
+  dissipation_.assign(n, 0.0);
+  heat_.assign(n, 0.0);
+  stiffness_.assign(n, 0.0);
+  relative_speed_.assign(n, 0.0);
+
+  PairResult r;
+  auto relative_speed2 = [&](int i, int j) {
+    const double dx = vel_[3 * i] - vel_[3 * j], dy = vel_[3 * i + 1] - vel_[3 * j + 1],
+                 dz = vel_[3 * i + 2] - vel_[3 * j + 2];
+    return dx * dx + dy * dy + dz * dz;
+  };
+  using V3 = Eigen::Map<const Eigen::Vector3d>;
+  for (const auto& pr : list_.real_pairs()) {
+    const int i = pr[0], j = pr[1];
+    if (!pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * j]), V3(&vel_[3 * i]), V3(&vel_[3 * j]), side_[i],
+                          side_[j], coef, r))
+      continue;
+    for (int d = 0; d < 3; ++d) {
+      force_[3 * i + d] += r.force_i[d];
+      force_[3 * j + d] -= r.force_i[d];
+    }
+    stretch_force_[i] += r.stretch_force_i;
+    stretch_force_[j] += r.stretch_force_j;
+    // The pair's dissipation is split half and half (frame-independent, >= 0 for each).
+    dissipation_[i] += 0.5 * r.dissipation;
+    dissipation_[j] += 0.5 * r.dissipation;
+    heat_[i] += r.heat_to_i;
+    heat_[j] -= r.heat_to_i;
+    stiffness_[i] += r.stiffness;
+    stiffness_[j] += r.stiffness;
+    const double w2 = relative_speed2(i, j);
+    relative_speed_[i] = std::max(relative_speed_[i], w2);
+    relative_speed_[j] = std::max(relative_speed_[j], w2);
+  }
+  // Real-image pairs act on the real particle; the mirror pair does the rest from the other side.
+  for (const auto& pr : list_.ghost_pairs()) {
+    const int i = pr[0], g = pr[1];
+    if (!pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * g]), V3(&vel_[3 * i]), V3(&vel_[3 * g]), side_[i],
+                          side_[g], coef, r))
+      continue;
+    for (int d = 0; d < 3; ++d) force_[3 * i + d] += r.force_i[d];
+    stretch_force_[i] += r.stretch_force_i;
+    dissipation_[i] += 0.5 * r.dissipation;
+    heat_[i] += r.heat_to_i;
+    stiffness_[i] += r.stiffness;
+    relative_speed_[i] = std::max(relative_speed_[i], relative_speed2(i, g));
+  }
+
+  double tmin = std::numeric_limits<double>::max();
+  std::size_t imin = 0;
+  const double xi = coef.contact_xi;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* x = X + i * state::block;
+    double* f = Xdot + i * state::block;
+    const double m = view.mass[i], h0 = view.h0[i];
+    const double V0 = reference_volume(h0), M = stretch_inertia(m, h0);
+    const double F = x[state::stretch], H = x[state::H];
+    const double rho = thermo_.density[i], cs = thermo_.sound_speed[i], P = thermo_.pressure[i];
+    const double theta = thermo_.temperature[i];
+    const double Fdot = H / M;
+    const double dVdF = 3 * F * F * V0;
+    // Bulk viscosity p_B = -c1 rho cs h Fdot acts as a pressure on F.
+    const double pB = -coef.bulk_viscosity * rho * cs * side_[i].h * Fdot;
+    const double bulk_dissipation = -dVdF * pB * Fdot;
+    bool fixed[3];
+    mirrors_.constrained_axes(view.flags[i], fixed);
+    for (int d = 0; d < 3; ++d) {
+      f[state::c + d] = x[state::p + d] / m;
+      f[state::p + d] = fixed[d] ? 0.0 : force_[3 * i + d];
+    }
+    f[state::stretch] = Fdot;
+    f[state::H] = dVdF * P + stretch_force_[i] + dVdF * pB;
+    f[state::entropy] = (dissipation_[i] + bulk_dissipation + heat_[i]) / theta;
+    for (int k = 0; k < state::element_size; ++k) f[state::element + k] = 0.0;
+
+    // Stable step: acoustic crossing, contact oscillation of the centre and of the stretch.
+    double t = side_[i].h / (cs + std::sqrt(relative_speed_[i]));
+    const double ksum = stiffness_[i];
+    if (ksum > 0) t = std::min(t, std::sqrt(m / ksum));
+    const double k_stretch = 9 * V0 * F * rho * cs * cs + ksum * xi * xi * h0 * h0;
+    t = std::min(t, std::sqrt(M / k_stretch));
+    if (t < tmin) {
+      tmin = t;
+      imin = i;
+    }
+  }
+  characteristic_time_ = tmin;
+  characteristic_particle_ = imin;
+  return ok && !trouble_.found;
+}
+
+EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
+  prepare(view, X);
+  const std::size_t n = view.n;
+  contact_energy_.assign(n, 0.0);
+  PairResult r;
+  using V3 = Eigen::Map<const Eigen::Vector3d>;
+  for (const auto& pr : list_.real_pairs()) {
+    const int i = pr[0], j = pr[1];
+    if (!pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * j]), V3(&vel_[3 * i]), V3(&vel_[3 * j]), side_[i],
+                          side_[j], settings_.pair, r))
+      continue;
+    contact_energy_[i] += 0.5 * r.contact_energy;
+    contact_energy_[j] += 0.5 * r.contact_energy;
+  }
+  for (const auto& pr : list_.ghost_pairs()) {
+    const int i = pr[0], g = pr[1];
+    if (!pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * g]), V3(&vel_[3 * i]), V3(&vel_[3 * g]), side_[i],
+                          side_[g], settings_.pair, r))
+      continue;
+    contact_energy_[i] += 0.5 * r.contact_energy;
+  }
+  EnergyBalance b;
+  b.particles = n;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* x = X + i * state::block;
+    const double w = mirrors_.multiplicity(view.flags[i]);
+    const double m = view.mass[i], M = stretch_inertia(m, view.h0[i]);
+    const double p2 = x[state::p] * x[state::p] + x[state::p + 1] * x[state::p + 1] + x[state::p + 2] * x[state::p + 2];
+    b.kinetic += w * (0.5 * p2 / m + 0.5 * x[state::H] * x[state::H] / M);
+    b.internal += w * m * thermo_.specific_energy[i];
+    b.contact += w * contact_energy_[i];
+    b.entropy += w * x[state::entropy];
+    b.mass += w * m;
+    for (int d = 0; d < 3; ++d) b.momentum[d] += w * x[state::p + d];
+  }
+  for (int d = 0; d < 3; ++d)
+    if (mirrors_.momentum_cancels(d)) b.momentum[d] = 0;
+  return b;
+}
+
+HydroModel::Overlap HydroModel::max_body_overlap(const ParticleView& view, const double* X) {
+  prepare(view, X);
+  Overlap o;
+  const double xi = settings_.pair.contact_xi;
+  auto check = [&](int i, int j, std::size_t report_j) {
+    const double dx = xyz_[3 * i] - xyz_[3 * j], dy = xyz_[3 * i + 1] - xyz_[3 * j + 1],
+                 dz = xyz_[3 * i + 2] - xyz_[3 * j + 2];
+    const double reach = side_[i].h + side_[j].h;
+    const double rel = (xi * reach - std::sqrt(dx * dx + dy * dy + dz * dz)) / reach;
+    if (rel > o.relative) o = Overlap{rel, static_cast<std::size_t>(i), report_j};
+  };
+  for (const auto& pr : list_.real_pairs()) check(pr[0], pr[1], pr[1]);
+  const auto& src = mirrors_.source();
+  for (const auto& pr : list_.ghost_pairs()) check(pr[0], pr[1], src[pr[1] - n_real_]);
+  return o;
+}
+
+}  // namespace kessler

@@ -1,0 +1,134 @@
+#include "kessler/scene.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace kessler {
+
+void ParticleSet::erase_if(const std::vector<char>& remove) {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < size(); ++i) {
+    if (remove[i]) continue;
+    for (int b = 0; b < state::block; ++b) state[k * state::block + b] = state[i * state::block + b];
+    mass[k] = mass[i];
+    h0[k] = h0[i];
+    material[k] = material[i];
+    body[k] = body[i];
+    flags[k] = flags[i];
+    id[k] = id[i];
+    ++k;
+  }
+  state.resize(k * state::block);
+  mass.resize(k);
+  h0.resize(k);
+  material.resize(k);
+  body.resize(k);
+  flags.resize(k);
+  id.resize(k);
+}
+
+double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef, double spacing, double s) {
+  const double h0 = reference_radius(spacing);
+  const double V0 = reference_volume(h0);
+  const double m = mm.material.rho0 * V0;
+  const double r0 = 0.5 * std::sqrt(3.0) * spacing;
+  // Net generalized force on F of an interior particle whose 8 neighbours share its stretch.
+  auto net_force = [&](double F) {
+    const double rho = m / (V0 * F * F * F);
+    const ThermoState th = mm.eos->evaluate(rho, s);
+    double f = 3 * F * F * V0 * th.P;
+    const double delta = 2 * coef.contact_xi * h0 * F - r0;
+    if (delta > 0) {
+      const ContactModulus cm = contact_modulus(mm.bulk_modulus, mm.modulus_exponent, h0, F, coef.stiffening);
+      const PairStiffness k = pair_stiffness(cm.a, cm.a, coef);
+      // F_i enters the 8 contacts through h_i and through k's dependence on a_i.
+      f -= 8 * (k.k * delta * coef.contact_xi * h0 + 0.5 * delta * delta * k.dk_dai * cm.da_dF);
+    }
+    return f;
+  };
+  double lo = 1.0, hi = 1.0;
+  const double f1 = net_force(1.0);
+  // A body in its reference state is stress-free: round-off in P must not pre-stress it.
+  if (std::abs(f1) <= 1e-12 * 3 * V0 * mm.bulk_modulus) return 1.0;
+  // Expand the bracket along the direction the net force pushes F.
+  const double step = f1 > 0 ? 1.02 : 1 / 1.02;
+  double F = 1.0;
+  for (int it = 0; it < 200; ++it) {
+    const double Fn = F * step;
+    const double rho = m / (V0 * Fn * Fn * Fn);
+    if (rho < mm.eos->min_density() || rho > mm.eos->max_density()) break;
+    if ((net_force(Fn) > 0) != (f1 > 0)) {
+      lo = std::min(F, Fn);
+      hi = std::max(F, Fn);
+      break;
+    }
+    F = Fn;
+  }
+  if (lo == hi) return 1.0;  // no balance within the EOS range: start at the reference stretch
+  const bool lo_positive = net_force(lo) > 0;
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if ((net_force(mid) > 0) == lo_positive) lo = mid;
+    else hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroModel& model,
+                            std::vector<BodyReport>* report) {
+  ParticleSet set;
+  const MirrorImages& mirrors = model.mirrors();
+  int next_id = 0;
+  if (report) report->clear();
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    const BodySpec& body = bodies[b];
+    const MaterialModel& mm = model.materials().at(body.material);
+    const double a = body.geometry.spacing;
+    const double h0 = reference_radius(a);
+    const double V0 = reference_volume(h0);
+    const double m = mm.material.rho0 * V0;
+    const double theta = body.temperature > 0 ? body.temperature : mm.material.theta0;
+    const double s = mm.eos->entropy(mm.material.rho0, theta);
+    const double F = equilibrium_stretch(mm, model.settings().pair, a, s);
+    const auto sites = generate_sites(body.geometry, mirrors.planes());
+    BodyReport rep;
+    rep.name = body.geometry.name;
+    rep.stretch = F;
+    rep.pressure = mm.eos->evaluate(mm.material.rho0 / (F * F * F), s).P;
+    for (const auto& site : sites) {
+      Eigen::Vector3d x = site.position;
+      const int on_plane = mirrors.on_plane_flags(x, 1e-9 * a);
+      bool fixed[3];
+      mirrors.constrained_axes(on_plane, fixed);
+      // Sites on a plane sit on it exactly, so they are their own mirror images.
+      for (const auto& pl : mirrors.planes())
+        if (fixed[pl.axis] && std::abs(x[pl.axis] - pl.position) <= 1e-9 * a) x[pl.axis] = pl.position;
+      Eigen::Vector3d v = body.velocity;
+      for (int d = 0; d < 3; ++d)
+        if (fixed[d] && v[d] != 0)
+          throw std::invalid_argument("-" + body.geometry.name +
+                                      "_velocity has a component normal to a symmetry plane that cuts the body");
+      double blk[state::block] = {0};
+      for (int d = 0; d < 3; ++d) {
+        blk[state::c + d] = x[d];
+        blk[state::p + d] = m * v[d];
+      }
+      blk[state::stretch] = F;
+      blk[state::H] = 0;
+      blk[state::entropy] = m * s;
+      set.state.insert(set.state.end(), blk, blk + state::block);
+      set.mass.push_back(m);
+      set.h0.push_back(h0);
+      set.material.push_back(body.material);
+      set.body.push_back(static_cast<int>(b));
+      set.flags.push_back(on_plane | (site.body_centre ? flag::body_centre : 0));
+      set.id.push_back(next_id++);
+      rep.particles++;
+      rep.mass += mirrors.multiplicity(on_plane) * m;
+    }
+    if (report) report->push_back(rep);
+  }
+  return set;
+}
+
+}  // namespace kessler

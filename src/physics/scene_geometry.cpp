@@ -1,0 +1,309 @@
+// Scene geometry: shapes, option validation, BCC lattice generation (see scene_geometry.hpp).
+#include "kessler/scene_geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace kessler {
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+// Inclusive tolerance, relative to the spacing, so sites lying on faces and planes survive
+// rounding in origin + a * i.
+constexpr double site_tolerance = 1e-9;
+// A face extent within this many cells of a whole number counts as whole (rule 2 of the header).
+constexpr double whole_cells_tolerance = 1e-6;
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(12);  // enough to show what the user typed, short for round numbers
+  s << v;
+  return s.str();
+}
+
+std::string fmt(const Eigen::Vector3d& v) {
+  return "(" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + ")";
+}
+
+std::string option(const BodyGeometry& body, const char* field) {
+  return "-" + body.name + "_" + field;
+}
+
+[[noreturn]] void fail(const std::string& message) { throw std::invalid_argument(message); }
+
+void require_positive(const BodyGeometry& body, const char* field, double v) {
+  if (!(std::isfinite(v) && v > 0)) fail(option(body, field) + " must be > 0 (got " + fmt(v) + ")");
+}
+
+void require_inner_smaller(const BodyGeometry& body) {
+  require_positive(body, "inner_diameter", body.inner_diameter);
+  if (!(body.inner_diameter < body.diameter))
+    fail(option(body, "inner_diameter") + " (" + fmt(body.inner_diameter) + ") must be smaller than " +
+         option(body, "diameter") + " (" + fmt(body.diameter) + ")");
+}
+
+void require_axis(const BodyGeometry& body) {
+  if (!body.axis.allFinite()) fail(option(body, "axis") + " must be finite (got " + fmt(body.axis) + ")");
+  if (!(body.axis.norm() > 0)) fail(option(body, "axis") + " must be a non-zero vector");
+}
+
+bool is_cylinder(ShapeKind s) { return s == ShapeKind::cylinder || s == ShapeKind::hollow_cylinder; }
+
+// The smallest dimension the lattice must resolve: a hollow body's wall counts, not its diameter.
+double smallest_dimension(const BodyGeometry& body) {
+  const double wall = 0.5 * (body.diameter - body.inner_diameter);
+  switch (body.shape) {
+    case ShapeKind::sphere: return body.diameter;
+    case ShapeKind::hollow_sphere: return wall;
+    case ShapeKind::box: return body.size.minCoeff();
+    case ShapeKind::cylinder: return std::min(body.diameter, body.length);
+    case ShapeKind::hollow_cylinder: return std::min(wall, body.length);
+  }
+  return 0;
+}
+
+// Axis-aligned bounding box of the (valid) body.
+void bounding_box(const BodyGeometry& body, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+  Eigen::Vector3d half;
+  if (body.shape == ShapeKind::box) {
+    half = 0.5 * body.size;
+  } else if (is_cylinder(body.shape)) {
+    // Extent of a disc of radius R normal to u along e_d is R sqrt(1 - u_d^2); the axis adds |u_d| L/2.
+    const Eigen::Vector3d u = body.axis.normalized();
+    const double r = 0.5 * body.diameter;
+    for (int d = 0; d < 3; ++d)
+      half[d] = std::abs(u[d]) * 0.5 * body.length + r * std::sqrt(std::max(0.0, 1.0 - u[d] * u[d]));
+  } else {
+    half.setConstant(0.5 * body.diameter);
+  }
+  lo = body.center - half;
+  hi = body.center + half;
+}
+
+void check_planes(const std::vector<SymmetryPlane>& planes) {
+  static const char* axis_name[3] = {"x", "y", "z"};
+  const SymmetryPlane* seen[3][2] = {{nullptr, nullptr}, {nullptr, nullptr}, {nullptr, nullptr}};
+  for (const SymmetryPlane& p : planes) {
+    if (p.axis < 0 || p.axis > 2)
+      fail("symmetry plane axis must be 0, 1 or 2 (got " + std::to_string(p.axis) + ")");
+    if (p.side != 1 && p.side != -1) fail("symmetry plane side must be +1 or -1");
+    if (!std::isfinite(p.position))
+      fail(std::string("symmetry plane on ") + axis_name[p.axis] + " must have a finite position (got " +
+           fmt(p.position) + ")");
+    const int k = p.side > 0 ? 0 : 1;
+    // Two planes keeping the same side of one axis would make one of them meaningless.
+    if (seen[p.axis][k])
+      fail(std::string("two symmetry planes on ") + axis_name[p.axis] + " (at " + fmt(seen[p.axis][k]->position) +
+           " and " + fmt(p.position) + ") keep the same side: at most one lower and one upper plane per axis");
+    seen[p.axis][k] = &p;
+  }
+  for (int d = 0; d < 3; ++d)
+    if (seen[d][0] && seen[d][1] && !(seen[d][1]->position > seen[d][0]->position))
+      fail(std::string("the upper symmetry plane on ") + axis_name[d] + " must lie above the lower one");
+}
+
+// Lower and upper planes of one axis must both be corner planes of a body's lattice.
+void check_column(const BodyGeometry& body, const std::vector<SymmetryPlane>& planes) {
+  static const char* axis_name[3] = {"x", "y", "z"};
+  for (const SymmetryPlane& lo : planes)
+    for (const SymmetryPlane& hi : planes)
+      if (lo.axis == hi.axis && lo.side > 0 && hi.side < 0) {
+        const double cells = (hi.position - lo.position) / body.spacing;
+        if (std::abs(cells - std::round(cells)) > whole_cells_tolerance)
+          fail(std::string("the symmetry planes on ") + axis_name[lo.axis] + " are " + fmt(cells) +
+               " cells of -" + body.name + "_spacing apart: they must be a whole number of cells apart");
+      }
+}
+
+// Lattice origin, rules 1-3 of the header.
+Eigen::Vector3d lattice_origin(const BodyGeometry& body, const std::vector<SymmetryPlane>& planes) {
+  const double a = body.spacing;
+  Eigen::Vector3d origin = body.center;
+  auto align_face = [&](int d, double extent) {
+    const double cells = extent / a;
+    if (std::abs(cells - std::round(cells)) <= whole_cells_tolerance) origin[d] = body.center[d] - 0.5 * extent;
+  };
+  if (body.shape == ShapeKind::box) {
+    for (int d = 0; d < 3; ++d) align_face(d, body.size[d]);
+  } else if (is_cylinder(body.shape)) {
+    const Eigen::Vector3d u = body.axis.normalized();
+    for (int d = 0; d < 3; ++d)
+      if (std::abs(u[d]) >= 1.0 - 1e-12) align_face(d, body.length);
+  }
+  // The origin on the plane itself makes the plane's corners exactly x = position (index 0),
+  // with no rounding from a shift.
+  // A lower plane wins over an upper one on the same axis (check_column makes them agree).
+  for (const SymmetryPlane& p : planes)
+    if (p.side < 0) origin[p.axis] = p.position;
+  for (const SymmetryPlane& p : planes)
+    if (p.side > 0) origin[p.axis] = p.position;
+  return origin;
+}
+
+bool kept(const std::vector<SymmetryPlane>& planes, const Eigen::Vector3d& x, double tol) {
+  for (const SymmetryPlane& p : planes)
+    if (p.side * (x[p.axis] - p.position) < -tol) return false;
+  return true;
+}
+
+}  // namespace
+
+std::vector<std::string> shape_names() {
+  return {"sphere", "box", "cylinder", "hollow_sphere", "hollow_cylinder"};
+}
+
+std::string shape_name(ShapeKind shape) { return shape_names().at(static_cast<std::size_t>(shape)); }
+
+ShapeKind parse_shape(const std::string& name) {
+  const std::vector<std::string> names = shape_names();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<ShapeKind>(i);
+  std::string known;
+  for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+  fail("unknown shape '" + name + "' (known shapes: " + known + ")");
+}
+
+void validate_geometry(const BodyGeometry& body) {
+  require_positive(body, "spacing", body.spacing);
+  if (!body.center.allFinite()) fail(option(body, "center") + " must be finite (got " + fmt(body.center) + ")");
+  switch (body.shape) {
+    case ShapeKind::sphere:
+      require_positive(body, "diameter", body.diameter);
+      break;
+    case ShapeKind::hollow_sphere:
+      require_positive(body, "diameter", body.diameter);
+      require_inner_smaller(body);
+      break;
+    case ShapeKind::box:
+      if (!(body.size.allFinite() && (body.size.array() > 0).all()))
+        fail(option(body, "size") + " must have all three components > 0 (got " + fmt(body.size) + ")");
+      break;
+    case ShapeKind::cylinder:
+    case ShapeKind::hollow_cylinder:
+      require_positive(body, "diameter", body.diameter);
+      if (body.shape == ShapeKind::hollow_cylinder) require_inner_smaller(body);
+      require_positive(body, "length", body.length);
+      require_axis(body);
+      break;
+    default:
+      fail(option(body, "shape") + ": unknown shape kind " + std::to_string(static_cast<int>(body.shape)));
+  }
+  const double dim = smallest_dimension(body);
+  if (!(body.spacing < dim))
+    fail(option(body, "spacing") + " (" + fmt(body.spacing) + ") must be smaller than the body (smallest dimension " +
+         fmt(dim) + ")");
+}
+
+bool inside(const BodyGeometry& body, const Eigen::Vector3d& x) {
+  const double tol = site_tolerance * body.spacing;
+  const Eigen::Vector3d r = x - body.center;
+  switch (body.shape) {
+    case ShapeKind::sphere:
+    case ShapeKind::hollow_sphere: {
+      const double d = r.norm();
+      if (d > 0.5 * body.diameter + tol) return false;
+      return body.shape == ShapeKind::sphere || d >= 0.5 * body.inner_diameter - tol;
+    }
+    case ShapeKind::box:
+      return ((r.cwiseAbs() - 0.5 * body.size).array() <= tol).all();
+    case ShapeKind::cylinder:
+    case ShapeKind::hollow_cylinder: {
+      const Eigen::Vector3d u = body.axis.normalized();
+      const double t = r.dot(u);
+      if (std::abs(t) > 0.5 * body.length + tol) return false;
+      const double rho = (r - t * u).norm();
+      if (rho > 0.5 * body.diameter + tol) return false;
+      return body.shape == ShapeKind::cylinder || rho >= 0.5 * body.inner_diameter - tol;
+    }
+  }
+  return false;
+}
+
+double shape_volume(const BodyGeometry& body) {
+  const double D = body.diameter, Di = body.inner_diameter;
+  switch (body.shape) {
+    case ShapeKind::sphere: return pi / 6.0 * D * D * D;
+    case ShapeKind::hollow_sphere: return pi / 6.0 * (D * D * D - Di * Di * Di);
+    case ShapeKind::box: return body.size.prod();
+    case ShapeKind::cylinder: return pi / 4.0 * D * D * body.length;
+    case ShapeKind::hollow_cylinder: return pi / 4.0 * (D * D - Di * Di) * body.length;
+  }
+  return 0;
+}
+
+std::size_t estimate_site_count(const BodyGeometry& body, const std::vector<SymmetryPlane>& planes) {
+  validate_geometry(body);
+  check_planes(planes);
+  const double a = body.spacing;
+  double n = 2.0 * shape_volume(body) / (a * a * a);
+  Eigen::Vector3d lo, hi;
+  bounding_box(body, lo, hi);
+  for (const SymmetryPlane& p : planes) {
+    const int d = p.axis;
+    const double kept_extent = p.side > 0 ? hi[d] - p.position : p.position - lo[d];
+    n *= std::clamp(kept_extent / (hi[d] - lo[d]), 0.0, 1.0);
+  }
+  // Saturate rather than overflow: the caller compares against a memory budget.
+  if (!(n < static_cast<double>(std::numeric_limits<std::size_t>::max() / 2)))
+    return std::numeric_limits<std::size_t>::max() / 2;
+  return static_cast<std::size_t>(std::llround(n));
+}
+
+std::vector<LatticeSite> generate_sites(const BodyGeometry& body, const std::vector<SymmetryPlane>& planes) {
+  validate_geometry(body);
+  check_planes(planes);
+  const double a = body.spacing;
+  const double tol = site_tolerance * a;
+  const Eigen::Vector3d origin = lattice_origin(body, planes);
+
+  // Loop only over the bounding box, already clipped by the planes.
+  Eigen::Vector3d lo, hi;
+  bounding_box(body, lo, hi);
+  check_column(body, planes);
+  for (const SymmetryPlane& p : planes) {
+    if (p.side > 0) lo[p.axis] = std::max(lo[p.axis], p.position);
+    else hi[p.axis] = std::min(hi[p.axis], p.position);
+  }
+  if (((lo - hi).array() > tol).any()) return {};
+
+  // One cell of margin on each side; inside() and kept() decide. Corners need i in
+  // [(lo-o)/a, (hi-o)/a], body centres i + 1/2 in the same interval.
+  std::array<long long, 3> imin{}, imax{};
+  for (int d = 0; d < 3; ++d) {
+    const double fmin = std::floor((lo[d] - origin[d]) / a) - 1.0;
+    const double fmax = std::ceil((hi[d] - origin[d]) / a) + 1.0;
+    const double limit = static_cast<double>(std::numeric_limits<int>::max() - 1);
+    if (!(std::abs(fmin) < limit && std::abs(fmax) < limit))
+      fail(option(body, "spacing") + " (" + fmt(a) + ") gives lattice indices beyond the int range");
+    imin[d] = static_cast<long long>(fmin);
+    imax[d] = static_cast<long long>(fmax);
+  }
+
+  std::vector<LatticeSite> sites;
+  const std::size_t estimate = estimate_site_count(body, planes);
+  sites.reserve(estimate + estimate / 16 + 64);  // the estimate misses the surface layer
+  // k, j, i outer to inner and corner before body centre: the documented deterministic order.
+  for (long long k = imin[2]; k <= imax[2]; ++k)
+    for (long long j = imin[1]; j <= imax[1]; ++j)
+      for (long long i = imin[0]; i <= imax[0]; ++i) {
+        const std::array<int, 3> cell{static_cast<int>(i), static_cast<int>(j), static_cast<int>(k)};
+        const Eigen::Vector3d corner =
+            origin + a * Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+        if (kept(planes, corner, tol) && inside(body, corner)) sites.push_back({corner, false, cell});
+        const Eigen::Vector3d centre =
+            origin + a * Eigen::Vector3d(static_cast<double>(i) + 0.5, static_cast<double>(j) + 0.5,
+                                         static_cast<double>(k) + 0.5);
+        if (kept(planes, centre, tol) && inside(body, centre)) sites.push_back({centre, true, cell});
+      }
+  return sites;
+}
+
+double reference_radius(double spacing) { return std::cbrt(3.0 / (8.0 * pi)) * spacing; }
+
+double touching_contact_factor() { return std::sqrt(3.0) / (4.0 * std::cbrt(3.0 / (8.0 * pi))); }
+
+}  // namespace kessler

@@ -1,0 +1,11 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB KESSLER_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(kessler_unit ${KESSLER_UNIT_TESTS})
+target_link_libraries(kessler_unit PRIVATE kessler_physics GTest::gtest GTest::gtest_main)
+target_compile_definitions(kessler_unit PRIVATE KESSLER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(kessler_unit DISCOVERY_TIMEOUT 60)
+
+# Whole-program tests: each runs the kessler executable through a Python checker.
+add_subdirectory(integration)

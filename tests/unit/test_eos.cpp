@@ -1,0 +1,255 @@
+// Equations of state (method.md section 8): thermodynamic consistency by finite differences,
+// the Hugoniot against validation.md section 1, the reference state, the valid range.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "kessler/eos.hpp"
+#include "kessler/material.hpp"
+#include "kessler/units.hpp"
+
+namespace kessler {
+namespace {
+
+Material builtin(const std::string& name) {
+  for (const auto& m : builtin_materials())
+    if (m.name == name) return m;
+  throw std::runtime_error("no built-in material " + name);
+}
+
+// Air-like gas: gamma 1.4, cv 718 J/(kg K), rho0 1.2e-3 g/cm^3.
+Material test_gas() { return make_ideal_gas("air", 1.4, 718.0, 1.2e-3); }
+
+std::vector<Material> consistency_materials() {
+  return {builtin("al6061t6"), builtin("cu_ofhc"), builtin("tungsten"), test_gas()};
+}
+
+// Relative difference, with a pressure scale that keeps it meaningful where P crosses zero.
+double rel_diff(double a, double b, double scale) {
+  return std::abs(a - b) / std::max({std::abs(a), std::abs(b), scale});
+}
+
+// Density ratios of the consistency checks; 4/3 puts eta = 0.25 exactly on a table node.
+const double kRatios[] = {0.8, 0.9, 1.0, 1.05, 1.2, 4.0 / 3.0, 1.4, 1.6};
+const double kTemperatures[] = {300.0, 1000.0, 5000.0};
+
+TEST(EosConsistency, PressureAndTemperatureAreDerivativesOfEnergy) {
+  for (const auto& m : consistency_materials()) {
+    const auto eos = make_eos(m);
+    const double K0 = m.reference_bulk_modulus();
+    for (double r : kRatios) {
+      const double rho = r * m.rho0;
+      ASSERT_LE(rho * (1 + 1e-5), eos->max_density()) << m.name;
+      for (double T : kTemperatures) {
+        const double s = eos->entropy(rho, T);
+        const ThermoState st = eos->evaluate(rho, s);
+        EXPECT_NEAR(st.theta, T, 1e-10 * T) << m.name << " entropy() must invert theta";
+
+        // P = rho^2 de/drho|s by central differences.
+        const double drho = 1e-5 * rho;
+        const double e_plus = eos->evaluate(rho + drho, s).e;
+        const double e_minus = eos->evaluate(rho - drho, s).e;
+        const double P_fd = rho * rho * (e_plus - e_minus) / (2 * drho);
+        // Near (rho0, 300 K) P -> 0: there the difference is judged on 1e-3 K0 (the central
+        // difference itself is off by ~1e-11 K0 from its drho^2 term).
+        EXPECT_LE(rel_diff(st.P, P_fd, 1e-3 * K0), 1e-6)
+            << m.name << " rho/rho0=" << r << " T=" << T << " P=" << st.P << " P_fd=" << P_fd;
+
+        // theta = de/ds|rho.
+        const double ds = 1e-4 * m.cv;
+        const double theta_fd =
+            (eos->evaluate(rho, s + ds).e - eos->evaluate(rho, s - ds).e) / (2 * ds);
+        EXPECT_LE(rel_diff(st.theta, theta_fd, 0.0), 1e-6) << m.name << " rho/rho0=" << r << " T=" << T;
+
+        EXPECT_DOUBLE_EQ(st.cv, m.cv);
+      }
+    }
+  }
+}
+
+TEST(EosConsistency, SoundSpeedIsIsentropicPressureDerivative) {
+  for (const auto& m : consistency_materials()) {
+    const auto eos = make_eos(m);
+    for (double r : kRatios) {
+      // At rho0 itself dP/drho has a kink (the Hugoniot fit is linear in tension), so a central
+      // difference is off by O(drho) there: checked one-sided below.
+      if (r == 1.0) continue;
+      const double rho = r * m.rho0;
+      for (double T : kTemperatures) {
+        const double s = eos->entropy(rho, T);
+        const ThermoState st = eos->evaluate(rho, s);
+        const double drho = 1e-5 * rho;
+        const double dPdrho =
+            (eos->evaluate(rho + drho, s).P - eos->evaluate(rho - drho, s).P) / (2 * drho);
+        EXPECT_GT(st.cs2, 0.0);
+        EXPECT_LE(rel_diff(st.cs2, dPdrho, 0.0), 1e-6)
+            << m.name << " rho/rho0=" << r << " T=" << T << " cs2=" << st.cs2 << " fd=" << dPdrho;
+      }
+    }
+  }
+}
+
+// cs2 is continuous through the reference density, where d2P/drho2 jumps: second-order
+// one-sided differences from either side both match it.
+TEST(EosConsistency, SoundSpeedContinuousAtReferenceDensity) {
+  for (const auto& m : consistency_materials()) {
+    const auto eos = make_eos(m);
+    for (double T : kTemperatures) {
+      const double s = eos->entropy(m.rho0, T);
+      const ThermoState st = eos->evaluate(m.rho0, s);
+      for (double sign : {+1.0, -1.0}) {
+        const double d = sign * 1e-5 * m.rho0;
+        const double P0 = st.P, P1 = eos->evaluate(m.rho0 + d, s).P, P2 = eos->evaluate(m.rho0 + 2 * d, s).P;
+        const double dPdrho = (-3 * P0 + 4 * P1 - P2) / (2 * d);
+        EXPECT_LE(rel_diff(st.cs2, dPdrho, 0.0), 1e-6) << m.name << " T=" << T << " side=" << sign;
+      }
+    }
+  }
+}
+
+// The Mie-Gruneisen form P(rho, e) = P_H + gamma0 rho0 (e - e_H) must hold everywhere in the
+// table, including strong compression and tension; P_H and e_H computed here independently.
+TEST(MieGruneisenEos, ReproducesMieGruneisenFormAcrossTheTable) {
+  for (const char* name : {"al6061t6", "cu_ofhc", "tungsten", "tantalum"}) {
+    const Material m = builtin(name);
+    const auto eos = make_eos(m);
+    const double K0 = m.rho0 * m.c0 * m.c0;
+    const int n = 97;
+    for (int k = 0; k <= n; ++k) {
+      const double rho = std::min(eos->max_density(),
+                                  eos->min_density() + (eos->max_density() - eos->min_density()) * k / n);
+      const double eta = 1.0 - m.rho0 / rho;
+      const double PH = eta > 0 ? K0 * eta / ((1 - m.s1 * eta) * (1 - m.s1 * eta)) : K0 * eta;
+      const double eH = PH * eta / (2 * m.rho0);
+      for (double T : {300.0, 2000.0}) {
+        const ThermoState st = eos->evaluate(rho, eos->entropy(rho, T));
+        const double P_mg = PH + m.gamma0 * m.rho0 * (st.e - eH);
+        EXPECT_LE(std::abs(st.P - P_mg), 1e-9 * std::max(K0, std::abs(PH)))
+            << name << " rho/rho0=" << rho / m.rho0 << " T=" << T;
+      }
+    }
+  }
+}
+
+// validation.md section 1: symmetric planar impact, exact for the linear Us-up fits.
+TEST(MieGruneisenEos, HugoniotPressuresMatchValidationTable) {
+  struct Case { const char* material; double up_km_s; double P_GPa; };
+  const Case cases[] = {{"al6061t6", 0.5, 8.028}, {"al6061t6", 1.0, 17.948}, {"cu_ofhc", 0.25, 9.627}};
+  for (const auto& c : cases) {
+    const Material m = builtin(c.material);
+    const auto eos = make_eos(m);
+    const double up = c.up_km_s * units::velocity_from_km_per_s;
+    const double Us = m.c0 + m.s1 * up;
+    const double rho = m.rho0 * Us / (Us - up);
+    const double e_target = 0.5 * up * up;
+
+    // Entropy of the shocked state: Newton on e(rho, s) = e_target, de/ds = theta.
+    double s = 0.0;
+    for (int it = 0; it < 50; ++it) {
+      const ThermoState st = eos->evaluate(rho, s);
+      const double step = (e_target - st.e) / st.theta;
+      s += step;
+      if (std::abs(step) < 1e-14 * m.cv) break;
+    }
+    const ThermoState st = eos->evaluate(rho, s);
+    EXPECT_NEAR(st.e, e_target, 1e-12 * e_target);
+    EXPECT_GT(s, 0.0) << "a shock must raise the entropy";
+    EXPECT_GT(st.theta, m.theta0);
+    const double P_GPa = st.P * units::pressure_to_GPa;
+    EXPECT_NEAR(P_GPa, c.P_GPa, 1e-3 * c.P_GPa) << c.material << " up=" << c.up_km_s << " km/s";
+  }
+}
+
+TEST(MieGruneisenEos, ReferenceStateIsStressFreeAtTheta0) {
+  for (const auto& m : builtin_materials()) {
+    const auto eos = make_eos(m);
+    const ThermoState st = eos->evaluate(m.rho0, 0.0);
+    EXPECT_NEAR(st.P, 0.0, 1e-14 * m.reference_bulk_modulus()) << m.name;
+    EXPECT_NEAR(st.e, 0.0, 1e-16) << m.name;
+    EXPECT_NEAR(st.theta, 300.0, 1e-12) << m.name;
+    EXPECT_NEAR(eos->entropy(m.rho0, 300.0), 0.0, 1e-16) << m.name;
+    // Reference bulk modulus and sound speed: rho0 cs2 = rho0 c0^2.
+    EXPECT_NEAR(m.rho0 * st.cs2, m.reference_bulk_modulus(), 1e-9 * m.reference_bulk_modulus()) << m.name;
+  }
+}
+
+// bulk_modulus_exponent() is the K' = dK/dP of the compression branch at P = 0.
+TEST(EosConsistency, BulkModulusExponentIsPressureDerivativeOfK) {
+  for (const auto& m : consistency_materials()) {
+    const auto eos = make_eos(m);
+    const double s = 0.0;
+    const double d = 1e-5;
+    const ThermoState a = eos->evaluate(m.rho0 * (1 + d), s);
+    const ThermoState b = eos->evaluate(m.rho0 * (1 + 2 * d), s);
+    const double Kp = ((1 + 2 * d) * m.rho0 * b.cs2 - (1 + d) * m.rho0 * a.cs2) / (b.P - a.P);
+    EXPECT_NEAR(Kp, m.bulk_modulus_exponent(), 1e-3 * m.bulk_modulus_exponent()) << m.name;
+  }
+}
+
+TEST(MieGruneisenEos, OutsideValidRangeThrowsDomainError) {
+  const Material m = builtin("al6061t6");
+  const auto eos = make_eos(m);
+  // Documented range: 0.3 rho0 .. rho0 / (1 - 0.9/s1).
+  EXPECT_NEAR(eos->min_density(), 0.3 * m.rho0, 1e-12);
+  EXPECT_NEAR(eos->max_density(), m.rho0 / (1 - 0.9 / m.s1), 1e-12);
+  EXPECT_LT(eos->max_density(), m.rho0 * m.s1 / (m.s1 - 1));
+  EXPECT_NO_THROW(eos->evaluate(eos->min_density(), 0.0));
+  EXPECT_NO_THROW(eos->evaluate(eos->max_density(), 0.0));
+  EXPECT_THROW(eos->evaluate(0.29 * m.rho0, 0.0), std::domain_error);
+  EXPECT_THROW(eos->evaluate(eos->max_density() * 1.001, 0.0), std::domain_error);
+  EXPECT_THROW(eos->evaluate(std::numeric_limits<double>::quiet_NaN(), 0.0), std::domain_error);
+  EXPECT_THROW(eos->evaluate(-1.0, 0.0), std::domain_error);
+  EXPECT_THROW(eos->entropy(m.rho0, -5.0), std::domain_error);
+  try {
+    eos->evaluate(10.0, 0.0);
+    FAIL() << "expected domain_error";
+  } catch (const std::domain_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("al6061t6"), std::string::npos) << what;
+    EXPECT_NE(what.find("rho = 10"), std::string::npos) << what;
+    EXPECT_NE(what.find("valid range"), std::string::npos) << what;
+  }
+}
+
+TEST(IdealGasEos, MatchesClosedForm) {
+  const Material m = test_gas();
+  const auto eos = make_eos(m);
+  EXPECT_EQ(eos->min_density(), 0.0);
+  EXPECT_TRUE(std::isinf(eos->max_density()));
+  const ThermoState ref = eos->evaluate(m.rho0, 0.0);
+  EXPECT_NEAR(ref.theta, 300.0, 1e-12);
+  const double cv = 718.0 * 1e-8;
+  for (double r : {1e-3, 0.5, 1.0, 3.0, 1e3}) {
+    for (double s : {-2 * cv, 0.0, 1.5 * cv}) {
+      const double rho = r * m.rho0;
+      const ThermoState st = eos->evaluate(rho, s);
+      const double theta = 300.0 * std::pow(r, 0.4) * std::exp(s / cv);
+      EXPECT_NEAR(st.theta, theta, 1e-12 * theta);
+      EXPECT_NEAR(st.e, cv * theta, 1e-12 * cv * theta);
+      EXPECT_NEAR(st.P, 0.4 * rho * cv * theta, 1e-12 * 0.4 * rho * cv * theta);
+      EXPECT_NEAR(st.cs2, 1.4 * st.P / rho, 1e-12 * st.cs2);
+      EXPECT_NEAR(eos->entropy(rho, st.theta), s, 1e-12 * cv);
+    }
+  }
+  EXPECT_NEAR(m.reference_bulk_modulus(), 1.4 * ref.P, 1e-12 * ref.P);
+  EXPECT_THROW(eos->evaluate(0.0, 0.0), std::domain_error);
+  EXPECT_THROW(eos->evaluate(-1e-3, 0.0), std::domain_error);
+  EXPECT_THROW(eos->evaluate(std::numeric_limits<double>::quiet_NaN(), 0.0), std::domain_error);
+}
+
+TEST(EosConsistency, MakeEosRejectsUnphysicalMaterials) {
+  Material m = builtin("al6061t6");
+  m.c0 = 0.0;
+  EXPECT_THROW(make_eos(m), std::invalid_argument);
+  Material g = test_gas();
+  g.gamma = 1.0;
+  EXPECT_THROW(make_eos(g), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace kessler
