@@ -166,8 +166,8 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     dissipation_[j] += 0.5 * r.dissipation;
     heat_[i] += r.heat_to_i;
     heat_[j] -= r.heat_to_i;
-    stiffness_[i] += r.stiffness;
-    stiffness_[j] += r.stiffness;
+    stiffness_[i] += r.neighbour_stiffness;
+    stiffness_[j] += r.neighbour_stiffness;
     const double w2 = relative_speed2(i, j);
     relative_speed_[i] = std::max(relative_speed_[i], w2);
     relative_speed_[j] = std::max(relative_speed_[j], w2);
@@ -182,7 +182,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     stretch_force_[i] += r.stretch_force_i;
     dissipation_[i] += 0.5 * r.dissipation;
     heat_[i] += r.heat_to_i;
-    stiffness_[i] += r.stiffness;
+    stiffness_[i] += r.neighbour_stiffness;
     relative_speed_[i] = std::max(relative_speed_[i], relative_speed2(i, g));
   }
 
@@ -213,12 +213,17 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     f[state::entropy] = (dissipation_[i] + bulk_dissipation + heat_[i]) / theta;
     for (int k = 0; k < state::element_size; ++k) f[state::element + k] = 0.0;
 
-    // Stable step: acoustic crossing, contact oscillation of the centre and of the stretch.
+    // Stable step. Acoustic crossing h/(cs + relative speed), and the two oscillations the
+    // penalty drives: the centre against its neighbours (antiphase, omega^2 = 4/3 sum k / m)
+    // and the stretch in the breathing mode (in-phase neighbours double the contact term,
+    // omega^2 = (k_eos + 2 sum k xi^2 h0^2) / M). RK2 amplifies an undamped oscillation by
+    // (omega dt)^4 / 4 per step, which the report's bulk viscosity (c1 = 0.01) outweighs only
+    // for omega dt < ~0.2: the oscillation times are 1 / (2 omega), so C = 0.3 gives 0.15.
     double t = side_[i].h / (cs + std::sqrt(relative_speed_[i]));
     const double ksum = stiffness_[i];
-    if (ksum > 0) t = std::min(t, std::sqrt(m / ksum));
-    const double k_stretch = 9 * V0 * F * rho * cs * cs + ksum * xi * xi * h0 * h0;
-    t = std::min(t, std::sqrt(M / k_stretch));
+    if (ksum > 0) t = std::min(t, 0.5 / std::sqrt(4.0 / 3.0 * ksum / m));
+    const double k_stretch = 9 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0;
+    t = std::min(t, 0.5 / std::sqrt(k_stretch / M));
     if (t < tmin) {
       tmin = t;
       imin = i;
