@@ -43,6 +43,8 @@ class OptionReader {
 
   // Options with one of these prefixes that nothing read: misspelt names. Throws InputError.
   void reject_unused(const std::vector<std::string>& prefixes) const;
+  // Names (without '-') of every option in the database that nothing has read so far.
+  std::vector<std::string> unused_names() const;
 
  private:
   bool raw(const std::string& name, std::string* value) const;

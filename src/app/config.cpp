@@ -1,6 +1,10 @@
 // ProcessOptions: every kessler option, read once into RunConfig and the model.
+#include <unistd.h>
+
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <set>
@@ -97,6 +101,176 @@ std::vector<SymmetryPlane> read_symmetry(OptionReader& opt) {
   return planes;
 }
 
+// PETSc errors raised while kessler probes the time-stepper options: kept (not printed) so
+// that they become one "kessler: error:" line instead of a PETSc traceback.
+class CapturePetscErrors {
+ public:
+  CapturePetscErrors() { PetscPushErrorHandler(Handler, this); }
+  ~CapturePetscErrors() { PetscPopErrorHandler(); }
+  CapturePetscErrors(const CapturePetscErrors&) = delete;
+  CapturePetscErrors& operator=(const CapturePetscErrors&) = delete;
+  const std::string& message() const { return message_; }
+
+ private:
+  static PetscErrorCode Handler(MPI_Comm, int, const char*, const char*, PetscErrorCode n, PetscErrorType p,
+                                const char* mess, void* ptr) {
+    auto* self = static_cast<CapturePetscErrors*>(ptr);
+    if (p == PETSC_ERROR_INITIAL && self->message_.empty()) {
+      std::string m = mess ? mess : "";
+      while (!m.empty() && std::isspace(static_cast<unsigned char>(m.back()))) m.pop_back();
+      if (m.empty()) {
+        const char* text = nullptr;
+        PetscErrorMessage(n, &text, nullptr);
+        m = text ? text : "PETSc error " + std::to_string(n);
+      }
+      self->message_ = m;
+    }
+    return n;
+  }
+  std::string message_;
+};
+
+// A throw-away TS configured like CreateTimeStepper's (explicit RK 2a, no adaptivity).
+TS ProbeTimeStepper(MPI_Comm comm, const char* type) {
+  TS ts = nullptr;
+  CapturePetscErrors capture;
+  if (TSCreate(comm, &ts) || TSSetProblemType(ts, TS_NONLINEAR) || TSSetType(ts, type)) {
+    if (ts) TSDestroy(&ts);
+    throw InputError("cannot create a PETSc TS of type " + std::string(type) + ": " + capture.message());
+  }
+  if (std::string(type) == TSRK) TSRKSetType(ts, TSRK2A);
+  TSAdapt adapt;
+  if (!TSGetAdapt(ts, &adapt)) TSAdaptSetType(adapt, TSADAPTNONE);
+  return ts;
+}
+
+// Whether PETSc knows `value` as a subtype (TSRKSetType / TSSSPSetType) of `type`.
+bool KnownSubtype(MPI_Comm comm, const char* type, const std::string& value) {
+  TS ts = ProbeTimeStepper(comm, type);
+  PetscErrorCode ierr;
+  {
+    CapturePetscErrors capture;
+    ierr = std::string(type) == TSRK ? TSRKSetType(ts, value.c_str()) : TSSSPSetType(ts, value.c_str());
+  }
+  TSDestroy(&ts);
+  return ierr == 0;
+}
+
+// -ts_type and its explicit subtypes, read and checked before anything is built (TSSetFromOptions
+// would only see them after the scene is generated, and would answer with a traceback).
+std::string read_time_stepper_type(MPI_Comm comm, OptionReader& opt, bool help) {
+  const std::string type = opt.choice("ts_type", TSRK, {TSEULER, TSRK, TSSSP},
+                                      "PETSc TS type; kessler integrates with explicit types only");
+  struct Subtype {
+    const char* ts_type;
+    std::string option, def;
+    std::vector<std::string> known;
+  };
+  const Subtype subtypes[] = {
+      {TSRK, "ts_rk_type", TSRK2A,
+       {TSRK1FE, TSRK2A, TSRK2B, TSRK3, TSRK3BS, TSRK4, TSRK5F, TSRK5DP, TSRK5BS, TSRK6VR, TSRK7VR, TSRK8VR}},
+      {TSSSP, "ts_ssp_type", TSSSPRKS2, {TSSSPRKS2, TSSSPRKS3, TSSSPRK104}}};
+  for (const Subtype& st : subtypes) {
+    const std::string value =
+        opt.string(st.option, st.def, "scheme of -ts_type " + std::string(st.ts_type) + " (" + join(st.known) + ")");
+    if (help || !opt.has(st.option)) continue;
+    if (type != st.ts_type)
+      throw InputError("-" + st.option + " " + value + " is given but -ts_type is " + type + " (-" + st.option +
+                       " applies to -ts_type " + st.ts_type + " only)");
+    if (value.empty()) throw InputError("-" + st.option + " is given without a value (known: " + join(st.known) + ")");
+    if (!KnownSubtype(comm, st.ts_type, value))
+      throw InputError("-" + st.option + ": unknown value '" + value + "' (known: " + join(st.known) + ")");
+  }
+  return type;
+}
+
+// The remaining -ts_ options: TSSetFromOptions on a probe TS, so that a malformed value (e.g.
+// -ts_max_steps abc) is reported now, and a -ts_ option nothing reads (misspelt) is refused.
+void check_time_stepper_options(MPI_Comm comm, OptionReader& opt, const std::string& type) {
+  // The -ts_ options of the database, "-name value", for naming the culprit of a PETSc error.
+  std::vector<std::pair<std::string, std::string>> given;
+  {
+    char* all = nullptr;
+    if (!PetscOptionsGetAll(nullptr, &all) && all) {
+      std::istringstream in(all);
+      std::string tok;
+      while (in >> tok) {
+        const bool name = tok.size() > 1 && tok[0] == '-' && std::isalpha(static_cast<unsigned char>(tok[1]));
+        if (name) given.emplace_back(tok.substr(1), "");
+        else if (!given.empty()) given.back().second += (given.back().second.empty() ? "" : " ") + tok;
+      }
+      PetscFree(all);
+    }
+    given.erase(std::remove_if(given.begin(), given.end(),
+                               [](const auto& g) { return g.first.rfind("ts_", 0) != 0; }),
+                given.end());
+  }
+  TS ts = ProbeTimeStepper(comm, type.c_str());
+  std::string error;
+  {
+    CapturePetscErrors capture;
+    if (TSSetFromOptions(ts)) error = capture.message().empty() ? "invalid value" : capture.message();
+  }
+  TSDestroy(&ts);
+  if (!error.empty()) {
+    // Name the -ts_ options whose value the message quotes; else every -ts_ option given.
+    std::string named, everything;
+    for (const auto& [name, value] : given) {
+      const std::string item = "-" + name + (value.empty() ? "" : " " + value);
+      everything += (everything.empty() ? "" : ", ") + item;
+      if (!value.empty() && error.find(value) != std::string::npos) named += (named.empty() ? "" : ", ") + item;
+    }
+    if (named.empty()) named = everything;
+    throw InputError("time-stepper option" + std::string(named.empty() ? "" : " " + named) + ": " + error);
+  }
+  // Read later than TSSetFromOptions (TSSetUp, TSSolve, TSView), so not unused when given.
+  const std::vector<std::string> later = {"ts_view", "ts_trajectory", "ts_adjoint"};
+  std::string bad;
+  for (const auto& nm : opt.unused_names()) {
+    if (nm.rfind("ts_", 0) != 0) continue;
+    if (std::any_of(later.begin(), later.end(), [&](const std::string& p) { return nm.rfind(p, 0) == 0; })) continue;
+    bad += (bad.empty() ? "" : ", ") + ("-" + nm);
+  }
+  if (!bad.empty())
+    throw InputError("unknown option " + bad + " (not a PETSc option of -ts_type " + type + "; see kessler -help)");
+}
+
+// Whether the output folder can be made, checked before the scene is built (without creating it).
+void check_output_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path p = fs::absolute(dir, ec).lexically_normal();
+  if (ec) throw InputError("-kessler_output_dir " + dir + ": " + ec.message());
+  if (!p.has_filename()) p = p.parent_path();
+  if (fs::exists(p, ec)) {
+    if (!fs::is_directory(p, ec)) throw InputError("-kessler_output_dir " + dir + ": exists and is not a directory");
+    if (access(p.c_str(), W_OK | X_OK) != 0) throw InputError("-kessler_output_dir " + dir + ": the directory is not writable");
+    return;
+  }
+  fs::path parent = p.parent_path();
+  while (!parent.empty() && parent != parent.parent_path() && !fs::exists(parent, ec)) parent = parent.parent_path();
+  if (parent.empty()) return;
+  if (!fs::is_directory(parent, ec))
+    throw InputError("-kessler_output_dir " + dir + ": cannot be created, " + parent.string() + " is not a directory");
+  if (access(parent.c_str(), W_OK | X_OK) != 0)
+    throw InputError("-kessler_output_dir " + dir + ": cannot be created, " + parent.string() + " is not writable");
+}
+
+// An option "<word>_<body field>" that nothing read: most likely a misspelt body name.
+void reject_unknown_bodies(const OptionReader& opt, const std::vector<std::string>& bodies) {
+  static const std::vector<std::string> fields = {"shape", "center", "diameter", "inner_diameter", "length", "axis",
+                                                  "size", "material", "velocity", "spacing", "temperature"};
+  for (const auto& nm : opt.unused_names())
+    for (const auto& f : fields) {
+      const std::string suffix = "_" + f;
+      if (nm.size() > suffix.size() && nm.compare(nm.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        const std::string body = nm.substr(0, nm.size() - suffix.size());
+        throw InputError("unknown option -" + nm + ": there is no body '" + body + "' in -scene_bodies (" + join(bodies) +
+                         ")");
+      }
+    }
+}
+
 }  // namespace
 
 PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
@@ -110,7 +284,9 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
 
   cfg.output_dir = opt.string("kessler_output_dir", "kessler_output", "output folder (created; files in it are replaced)");
   if (cfg.output_dir.empty()) throw InputError("-kessler_output_dir must not be empty");
+  if (!cfg.help) check_output_dir(cfg.output_dir);
   cfg.max_time = opt.positive("ts_max_time", 1.0, "us", "simulated end time");
+  const std::string ts_type = read_time_stepper_type(comm, opt, cfg.help);
   cfg.output_interval = opt.nonnegative("kessler_output_interval", 0, "us", "time between particle outputs (0: start and end only)");
   cfg.cfl = opt.positive("kessler_cfl", 0.3, "", "stable-step factor C: dt = C min(h/(cs+|v_rel|), sqrt(m/k), sqrt(M/k_F))");
   if (cfg.cfl > 2) throw InputError("-kessler_cfl must be <= 2 (got " + format_real(cfg.cfl) + ")");
@@ -164,7 +340,8 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     // -help: list the options and stop before anything is built or written.
     PetscFunctionReturn(0);
   }
-  if (cfg.body_names.empty()) throw InputError("no scene: give -scene_bodies (or -options_file runs/<scene>.opts)");
+  if (cfg.body_names.empty())
+    throw InputError("-scene_bodies is missing: no bodies to simulate (give -scene_bodies, or -options_file runs/<scene>.opts)");
   std::set<std::string> seen;
   std::vector<std::string> material_names;
   std::vector<Material> materials;
@@ -214,6 +391,8 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   std::vector<std::string> prefixes = {"kessler_", "scene_", "material_"};
   for (const auto& b : cfg.body_names) prefixes.push_back(b + "_");
   opt.reject_unused(prefixes);
+  reject_unknown_bodies(opt, cfg.body_names);
+  check_time_stepper_options(comm, opt, ts_type);
 
   std::vector<MaterialModel> models;
   for (const auto& m : materials) {

@@ -75,6 +75,7 @@ double OptionReader::real(const std::string& name, double def, const std::string
   std::string text;
   if (!raw(name, &text)) return def;
   double v;
+  if (text.empty()) throw InputError("-" + name + " is given without a value (expected a number" + (unit.empty() ? "" : " in " + unit) + ")");
   if (!parse_double(text, &v))
     throw InputError("-" + name + ": '" + text + "' is not a number" + (unit.empty() ? "" : " (unit: " + unit + ")"));
   return v;
@@ -99,8 +100,9 @@ long OptionReader::integer(const std::string& name, long def, const std::string&
   if (!raw(name, &text)) return def;
   char* end = nullptr;
   errno = 0;
+  if (text.empty()) throw InputError("-" + name + " is given without a value (expected an integer)");
   const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || errno || *end != '\0') throw InputError("-" + name + ": '" + text + "' is not an integer");
+  if (errno || *end != '\0') throw InputError("-" + name + ": '" + text + "' is not an integer");
   if (v < min_value) throw InputError("-" + name + " must be >= " + std::to_string(min_value) + " (got " + text + ")");
   return v;
 }
@@ -128,6 +130,7 @@ std::string OptionReader::choice(const std::string& name, const std::string& def
   record(name, def, "", help + " (" + all + ")");
   std::string text;
   if (!raw(name, &text)) return def;
+  if (text.empty()) throw InputError("-" + name + " is given without a value (known: " + all + ")");
   for (const auto& c : choices)
     if (c == text) return text;
   throw InputError("-" + name + ": unknown value '" + text + "' (known: " + all + ")");
@@ -138,6 +141,7 @@ Eigen::Vector3d OptionReader::vector3(const std::string& name, const Eigen::Vect
   record(name, format_real(def[0]) + "," + format_real(def[1]) + "," + format_real(def[2]), unit, help);
   std::string text;
   if (!raw(name, &text)) return def;
+  if (text.empty()) throw InputError("-" + name + " is given without a value (expected three comma-separated numbers x,y,z)");
   const auto parts = split(text, ',');
   Eigen::Vector3d v;
   if (parts.size() != 3) throw InputError("-" + name + ": '" + text + "' is not three comma-separated numbers x,y,z");
@@ -184,20 +188,25 @@ void OptionReader::print_help(std::ostream& os) const {
   }
 }
 
-void OptionReader::reject_unused(const std::vector<std::string>& prefixes) const {
+std::vector<std::string> OptionReader::unused_names() const {
   PetscInt n = 0;
   char **names = nullptr, **values = nullptr;
-  if (PetscOptionsLeftGet(nullptr, &n, &names, &values)) return;
+  std::vector<std::string> out;
+  if (PetscOptionsLeftGet(nullptr, &n, &names, &values)) return out;
+  for (PetscInt k = 0; k < n; ++k)
+    if (names[k]) out.emplace_back(names[k]);
+  PetscOptionsLeftRestore(nullptr, &n, &names, &values);
+  return out;
+}
+
+void OptionReader::reject_unused(const std::vector<std::string>& prefixes) const {
   std::string bad;
-  for (PetscInt k = 0; k < n; ++k) {
-    const std::string nm = names[k];
+  for (const auto& nm : unused_names())
     for (const auto& p : prefixes)
       if (nm.rfind(p, 0) == 0) {
         bad += (bad.empty() ? "" : ", ") + ("-" + nm);
         break;
       }
-  }
-  PetscOptionsLeftRestore(nullptr, &n, &names, &values);
   if (!bad.empty()) throw InputError("unknown option " + bad + " (see kessler -help)");
 }
 

@@ -53,10 +53,16 @@ PetscErrorCode CreateScene(AppCtx* ctx) {
   } catch (const std::invalid_argument& e) {
     throw InputError(e.what());
   }
-  for (const auto& r : ctx->body_reports)
-    if (r.particles == 0)
-      throw InputError("body '" + r.name + "' has no particles (is it on the discarded side of a symmetry plane, or smaller than its spacing?)");
-  if (particles.size() == 0) throw InputError("the scene has no particles");
+  for (std::size_t b = 0; b < ctx->body_reports.size(); ++b) {
+    const BodyReport& r = ctx->body_reports[b];
+    if (r.particles != 0) continue;
+    const BodyGeometry& g = cfg.bodies[b].geometry;
+    const auto& planes = model.mirrors().planes();
+    if (!planes.empty() && estimate_site_count(g, planes) == 0)
+      throw InputError("body '" + r.name + "' has no particles: it lies entirely on the discarded side of a symmetry plane (check -kessler_symmetry_origin / -kessler_symmetry_upper_origin and -" + r.name + "_center)");
+    throw InputError("body '" + r.name + "' has no particles: it is too small for its lattice or cut away by a symmetry plane (check -" + r.name + "_spacing, -" + r.name + "_center and the -kessler_symmetry options)");
+  }
+  if (particles.size() == 0) throw InputError("the scene has no particles (check -scene_bodies)");
 
   // Bodies must not overlap at start: no pair may be pressed into contact.
   const HydroModel::Overlap o = model.max_body_overlap(particles.view(), particles.state.data());
@@ -65,7 +71,10 @@ PetscErrorCode CreateScene(AppCtx* ctx) {
     std::ostringstream s;
     s << "bodies '" << a << "' and '" << b << "' overlap at start (particles " << particles.id[o.i] << " and "
       << particles.id[o.j] << " are pressed together by " << o.relative * 100 << " % of their radii)";
-    if (a == b) s << ": a body may not overlap its own mirror image";
+    if (a == b)
+      s << ": a body may not overlap its own mirror image (check -" << a << "_center and -kessler_symmetry_origin)";
+    else
+      s << ": move them apart with -" << a << "_center or -" << b << "_center";
     throw InputError(s.str());
   }
 

@@ -13,8 +13,9 @@ class Kessler:
     def __init__(self, exe, runs, workdir):
         self.exe = exe
         self.runs = runs
-        self.workdir = workdir
-        os.makedirs(workdir, exist_ok=True)
+        # One folder per test process, so concurrent runs of a test never share outputs.
+        self.workdir = os.path.join(workdir, f"pid{os.getpid()}")
+        os.makedirs(self.workdir, exist_ok=True)
 
     def run(self, name, args, expect=0, mpi=1, timeout=900):
         """Run kessler with args (a list) into workdir/name; return (output dir, stdout+stderr)."""

@@ -1,0 +1,122 @@
+"""Bad input: a one-line "kessler: error:" message naming the option (or file) and what is wrong,
+exit code 2, no PETSc traceback and no output directory left behind. A good run and -help are
+checked too, so that the checks themselves can fail."""
+import os
+import re
+import shutil
+import subprocess
+
+import kessler_testlib as kt
+
+k = kt.parse_args()
+c = kt.Checks("bad_input")
+
+default = k.opts("default")
+collision = k.opts("collision")
+
+# (name, command line, words the message must contain: the option or file, and what is wrong)
+cases = [
+    ("missing_options_file", ["-options_file", os.path.join(k.runs, "nosuch.opts")],
+     ["nosuch.opts", "cannot open"]),
+    ("options_file_without_name", ["-options_file"], ["-options_file", "without a file name"]),
+    ("ts_type_foo", collision + ["-ts_type", "foo"], ["-ts_type", "unknown value 'foo'", "euler, rk, ssp"]),
+    ("ts_type_implicit", collision + ["-ts_type", "beuler"], ["-ts_type", "unknown value 'beuler'"]),
+    ("ts_rk_type_foo", collision + ["-ts_rk_type", "foo"], ["-ts_rk_type", "unknown value 'foo'", "2a"]),
+    ("ts_ssp_type_foo", collision + ["-ts_type", "ssp", "-ts_ssp_type", "foo"],
+     ["-ts_ssp_type", "unknown value 'foo'", "rks3"]),
+    ("ts_rk_type_with_euler", collision + ["-ts_type", "euler", "-ts_rk_type", "4"], ["-ts_rk_type", "applies to"]),
+    ("ts_max_time_abc", collision + ["-ts_max_time", "abc"], ["-ts_max_time", "not a number"]),
+    ("ts_max_steps_abc", collision + ["-ts_max_steps", "abc"], ["-ts_max_steps", "no integer value"]),
+    ("ts_misspelt", collision + ["-ts_max_tme", "0.3"], ["-ts_max_tme", "unknown option"]),
+    ("cfl_negative", collision + ["-kessler_cfl", "-1"], ["-kessler_cfl", "must be > 0"]),
+    ("cfl_no_value", collision + ["-kessler_cfl"], ["-kessler_cfl", "without a value"]),
+    ("cfl_misspelt", collision + ["-kessler_cfll", "0.3"], ["-kessler_cfll", "unknown option"]),
+    ("history_interval_zero", collision + ["-kessler_history_interval", "0"],
+     ["-kessler_history_interval", "must be >= 1"]),
+    ("diameter_zero", default + ["-projectile_diameter", "0"], ["-projectile_diameter", "must be > 0"]),
+    ("size_zero", default + ["-plate_size", "1,0,1"], ["-plate_size", "> 0"]),
+    ("spacing_negative", collision + ["-left_spacing", "-0.03"], ["-left_spacing", "must be > 0"]),
+    ("spacing_too_large", default + ["-plate_spacing", "5"], ["-plate_spacing", "smaller than"]),
+    ("velocity_two_numbers", default + ["-projectile_velocity", "1,2"], ["-projectile_velocity", "three"]),
+    ("unknown_material", default + ["-projectile_material", "unobtainium"],
+     ["-projectile_material", "unknown material 'unobtainium'", "al6061t6", "tungsten"]),
+    ("unknown_shape", default + ["-projectile_shape", "cube"],
+     ["-projectile_shape", "unknown value 'cube'", "sphere", "hollow_cylinder"]),
+    ("misspelt_body", collision + ["-lft_spacing", "0.03"], ["-lft_spacing", "no body 'lft'"]),
+    ("bodies_overlap", default + ["-projectile_center", "0,0,0"], ["-projectile_center", "overlap"]),
+    ("body_cut_away_by_symmetry", default + ["-kessler_symmetry", "x", "-kessler_symmetry_origin", "5,0,0"],
+     ["-kessler_symmetry_origin", "no particles"]),
+    ("spacing_needs_too_much_memory", default + ["-projectile_spacing", "1e-5"], ["-projectile_spacing", "memory"]),
+    ("no_scene", ["-ts_max_time", "0.01"], ["-scene_bodies", "missing"]),
+    ("output_dir_under_a_file", collision + ["-kessler_output_dir", os.path.join(k.runs, "collision.opts", "x")],
+     ["-kessler_output_dir", "not a directory"]),
+]
+
+def run(name, args, output_dir=None, cwd=None):
+    """kessler with args into workdir/name (or output_dir), as Kessler.run does, keeping the exit
+    code and stdout / stderr apart. Returns (output dir, exit code, stdout, stderr)."""
+    out = output_dir or os.path.join(k.workdir, name)
+    if output_dir is None and os.path.exists(out):
+        shutil.rmtree(out)
+    cmd = [k.exe] + list(args) + ["-kessler_output_dir", out, "-kessler_progress_interval", "0"]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=120, cwd=cwd)
+    return out, p.returncode, p.stdout, p.stderr
+
+
+for name, args, words in cases:
+    output_dir = None
+    if "-kessler_output_dir" in args:  # the case is about the output folder itself
+        i = args.index("-kessler_output_dir")
+        output_dir, args = args[i + 1], args[:i] + args[i + 2:]
+    out, rc, stdout, stderr = run("bad_" + name, args, output_dir)
+    text = stdout + stderr
+    c.check(f"{name}: exit code 2", rc == 2, rc)
+    errors = [line for line in stderr.splitlines() if line.startswith("kessler: error: ")]
+    c.check(f"{name}: one 'kessler: error:' line on stderr", len(errors) == 1 and "error" not in stdout,
+            errors or text[-300:])
+    message = errors[0] if errors else text
+    missing = [w for w in words if w not in message]
+    c.check(f"{name}: the message names {words}", not missing, message if not missing else f"missing {missing}: {text!r}")
+    c.check(f"{name}: no PETSc traceback", "PETSC ERROR" not in text, "PETSC ERROR" in text)
+    c.check(f"{name}: no output directory", not os.path.exists(out), out)
+
+# An output directory that existed before a bad run is kept as it was.
+kept = os.path.join(k.workdir, "bad_existing_output_dir")
+shutil.rmtree(kept, ignore_errors=True)
+os.makedirs(kept)
+with open(os.path.join(kept, "marker.txt"), "w") as f:
+    f.write("kept\n")
+out, rc, stdout, stderr = run("bad_existing_output_dir", collision + ["-kessler_cfl", "-1"], output_dir=kept)
+c.check("existing output dir: exit code 2", rc == 2, rc)
+c.check("existing output dir: still there with its files after a bad run",
+        os.path.isfile(os.path.join(kept, "marker.txt")), sorted(os.listdir(kept)) if os.path.isdir(kept) else None)
+
+# A nested output directory that does not exist: none of its levels are left behind.
+nested_top = os.path.join(k.workdir, "bad_nested")
+shutil.rmtree(nested_top, ignore_errors=True)
+out, rc, stdout, stderr = run("bad_nested", default + ["-projectile_center", "0,0,0"],
+                              output_dir=os.path.join(nested_top, "a", "b"))
+c.check("nested output dir: exit code 2", rc == 2, rc)
+c.check("nested output dir: no level created", not os.path.exists(nested_top), nested_top)
+
+# -help: exit 0, kessler's options with defaults, nothing written.
+p = subprocess.run([k.exe, "-help", "-kessler_output_dir", os.path.join(k.workdir, "help_output")],
+                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120, cwd=k.workdir)
+c.check("-help: exit code 0", p.returncode == 0, p.returncode)
+c.check("-help: lists -kessler_cfl with its default 0.3", re.search(r"-kessler_cfl <0\.3>", p.stdout) is not None,
+        [l for l in p.stdout.splitlines() if "kessler_cfl" in l])
+c.check("-help: lists -ts_type with the explicit types", re.search(r"-ts_type <rk>.*euler, rk, ssp", p.stdout) is not None,
+        [l for l in p.stdout.splitlines() if "-ts_type" in l])
+c.check("-help: no output directory", not os.path.exists(os.path.join(k.workdir, "help_output"))
+        and not os.path.exists(os.path.join(k.workdir, "kessler_output")), os.listdir(k.workdir))
+
+# A good run (the test library asserts exit code 0): every output file.
+out, text = k.run("good_collision", collision + ["-ts_max_time", "0.002"], expect=0, timeout=300)
+c.check("good run: no error message", "kessler: error" not in text, text.strip().splitlines()[-1:])
+for f in ["history.csv", "particles.h5", "particles.xmf", "summary.json"]:
+    c.check(f"good run: {f} written", os.path.isfile(os.path.join(out, f)), os.path.join(out, f))
+if os.path.isfile(os.path.join(out, "summary.json")):
+    s = kt.summary(out)
+    c.check("good run: summary says t = 0.002 us", abs(s["time_us"] - 0.002) < 1e-9, s["time_us"])
+
+c.done()
