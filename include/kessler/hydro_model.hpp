@@ -69,8 +69,9 @@ class HydroModel {
   // Recompute thermo() for a state (no forces).
   bool evaluate_thermo(const ParticleView& view, const double* X);
 
-  // Max over listed pairs of the contact overlap delta/(h_i + h_j) between different bodies,
-  // with the pair (for the overlap check at start).
+  // Max over listed pairs of particles of different bodies (or of one body and the mirror
+  // image of another) of the contact overlap delta/(h_i + h_j), with the pair: the overlap
+  // check at start.
   struct Overlap {
     double relative = 0;
     std::size_t i = 0, j = 0;

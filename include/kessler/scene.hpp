@@ -15,6 +15,11 @@ struct BodySpec {
   int material = 0;                  // index into the model's materials
   Eigen::Vector3d velocity{0, 0, 0}; // cm/us
   double temperature = 0;            // K (0: the material's reference temperature)
+  // Standing-wave velocity added along one axis, v[axis] += amplitude sin(pi waves (x - lo) / L)
+  // over the body's extent [lo, lo + L] on that axis: a smooth acoustic vibration.
+  double sine_amplitude = 0;         // cm/us
+  int sine_axis = 2;
+  double sine_waves = 1;
 };
 
 // Particles in plain arrays, the layout of the swarm fields.

@@ -333,6 +333,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   opt.document("<body>_velocity", "0,0,0", "km/s", "initial velocity");
   opt.document("<body>_spacing", "-", "cm", "BCC cube edge a (each body its own resolution)");
   opt.document("<body>_temperature", "reference", "K", "initial temperature (default: the material's reference)");
+  opt.document("<body>_velocity_sine", "-", "km/s,-,-", "standing-wave velocity A,axis,n: v[axis] += A sin(pi n (x - lo)/L) over the body");
   opt.document("material_<name>_<param>", "table", "", "override a material parameter (see README)");
 
   cfg.body_names = opt.list("scene_bodies", "", "names of the bodies of the scene, comma separated");
@@ -369,6 +370,15 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     spec.velocity = opt.vector3(pre + "velocity", Eigen::Vector3d::Zero(), "km/s", "initial velocity") *
                     units::velocity_from_km_per_s;
     spec.temperature = opt.real(pre + "temperature", 0, "K", "initial temperature");
+    const std::vector<double> sine = opt.reals(pre + "velocity_sine", "", "km/s,-,-",
+                                               "standing-wave velocity amplitude,axis(0-2),half-waves over the body");
+    if (!sine.empty()) {
+      if (sine.size() != 3 || !(sine[1] == 0 || sine[1] == 1 || sine[1] == 2) || !(sine[2] > 0))
+        throw InputError("-" + pre + "velocity_sine needs amplitude,axis,waves with axis 0, 1 or 2 and waves > 0");
+      spec.sine_amplitude = sine[0] * units::velocity_from_km_per_s;
+      spec.sine_axis = static_cast<int>(sine[1]);
+      spec.sine_waves = sine[2];
+    }
     if (spec.temperature < 0) throw InputError("-" + pre + "temperature must be > 0 (got " + format_real(spec.temperature) + ")");
     try {
       validate_geometry(g);

@@ -70,11 +70,8 @@ PetscErrorCode CreateScene(AppCtx* ctx) {
     const std::string a = cfg.body_names[particles.body[o.i]], b = cfg.body_names[particles.body[o.j]];
     std::ostringstream s;
     s << "bodies '" << a << "' and '" << b << "' overlap at start (particles " << particles.id[o.i] << " and "
-      << particles.id[o.j] << " are pressed together by " << o.relative * 100 << " % of their radii)";
-    if (a == b)
-      s << ": a body may not overlap its own mirror image (check -" << a << "_center and -kessler_symmetry_origin)";
-    else
-      s << ": move them apart with -" << a << "_center or -" << b << "_center";
+      << particles.id[o.j] << " are pressed together by " << o.relative * 100 << " % of their radii)"
+      << ": move them apart with -" << a << "_center or -" << b << "_center";
     throw InputError(s.str());
   }
 

@@ -278,7 +278,9 @@ HydroModel::Overlap HydroModel::max_body_overlap(const ParticleView& view, const
   prepare(view, X);
   Overlap o;
   const double xi = settings_.pair.contact_xi;
+  // Pairs within one body may start pressed together (a pressurized body in equilibrium).
   auto check = [&](int i, int j, std::size_t report_j) {
+    if (view.body[i] == view.body[report_j]) return;
     const double dx = xyz_[3 * i] - xyz_[3 * j], dy = xyz_[3 * i + 1] - xyz_[3 * j + 1],
                  dz = xyz_[3 * i + 2] - xyz_[3 * j + 2];
     const double reach = side_[i].h + side_[j].h;

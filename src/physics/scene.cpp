@@ -104,10 +104,19 @@ ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroMode
       for (const auto& pl : mirrors.planes())
         if (fixed[pl.axis] && std::abs(x[pl.axis] - pl.position) <= 1e-9 * a) x[pl.axis] = pl.position;
       Eigen::Vector3d v = body.velocity;
+      if (body.sine_amplitude != 0) {
+        const int ax = body.sine_axis;
+        const double extent = body.geometry.shape == ShapeKind::box ? body.geometry.size[ax] : body.geometry.diameter;
+        const double lo = body.geometry.center[ax] - 0.5 * extent;
+        v[ax] += body.sine_amplitude * std::sin(pi * body.sine_waves * (x[ax] - lo) / extent);
+      }
       for (int d = 0; d < 3; ++d)
-        if (fixed[d] && v[d] != 0)
+        if (fixed[d] && body.velocity[d] != 0)
           throw std::invalid_argument("-" + body.geometry.name +
                                       "_velocity has a component normal to a symmetry plane that cuts the body");
+      // A particle on a plane moves in the plane (the standing wave has its node there).
+      for (int d = 0; d < 3; ++d)
+        if (fixed[d]) v[d] = 0;
       double blk[state::block] = {0};
       for (int d = 0; d < 3; ++d) {
         blk[state::c + d] = x[d];
