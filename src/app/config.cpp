@@ -288,7 +288,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   cfg.max_time = opt.positive("ts_max_time", 1.0, "us", "simulated end time");
   const std::string ts_type = read_time_stepper_type(comm, opt, cfg.help);
   cfg.output_interval = opt.nonnegative("kessler_output_interval", 0, "us", "time between particle outputs (0: start and end only)");
-  cfg.cfl = opt.positive("kessler_cfl", 0.3, "", "stable-step factor C: dt = C min(h/(cs+|v_rel|), sqrt(m/k), sqrt(M/k_F))");
+  cfg.cfl = opt.positive("kessler_cfl", 0.3, "", "stable-step factor C: dt = C min over particles of h/(cs+|v_rel|) and 1/(2 omega) of the contact and stretch oscillations");
   if (cfg.cfl > 2) throw InputError("-kessler_cfl must be <= 2 (got " + format_real(cfg.cfl) + ")");
   cfg.dt_min = opt.nonnegative("kessler_dt_min", 1e-9, "us", "a stable step below this stops the run (dt collapse)");
   cfg.dt_fixed = opt.nonnegative("kessler_dt_fixed", 0, "us", "fixed step replacing the stable-step rule (0: off)");
@@ -336,6 +336,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   opt.document("<body>_velocity_sine", "-", "km/s,-,-", "standing-wave velocity A,axis,n: v[axis] += A sin(pi n (x - lo)/L) over the body");
   opt.document("material_<name>_<param>", "table", "", "override a material parameter (see README)");
 
+  std::vector<SymmetryPlane> planes = read_symmetry(opt);
   cfg.body_names = opt.list("scene_bodies", "", "names of the bodies of the scene, comma separated");
   if (cfg.help) {
     // -help: list the options and stop before anything is built or written.
@@ -395,7 +396,6 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     }
     cfg.bodies.push_back(spec);
   }
-  std::vector<SymmetryPlane> planes = read_symmetry(opt);
 
   // Every kessler-looking option must have been read: a misspelt name is an error, not a default.
   std::vector<std::string> prefixes = {"kessler_", "scene_", "material_"};
