@@ -280,6 +280,11 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   RunConfig& cfg = ctx->config;
   PetscBool help = PETSC_FALSE;
   PetscCall(PetscOptionsHasHelp(nullptr, &help));
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  // The particle decomposition (migration, halos) is not there yet: every rank would hold the
+  // whole scene, so refuse instead of running it twice.
+  if (size > 1 && !help) throw InputError("this version of kessler runs on one MPI rank (got " + std::to_string(size) + ")");
   cfg.help = help;
 
   cfg.output_dir = opt.string("kessler_output_dir", "kessler_output", "output folder (created; files in it are replaced)");
