@@ -28,9 +28,11 @@ PetscErrorCode FormRHS(TS ts, PetscReal t, Vec U, Vec F, void* ptr) {
   if (!ok && !ctx->trouble) {
     std::string who;
     PetscCall(DescribeParticle(ctx, ctx->model->trouble().index, &who));
+    PetscInt step;
+    PetscCall(TSGetStepNumber(ts, &step));
     std::ostringstream s;
-    s << "numerical trouble at t = " << t << " us: " << ctx->model->trouble().criterion << " (value "
-      << ctx->model->trouble().value << ") at " << who;
+    s << "numerical trouble at t = " << t << " us (step " << step + 1 << "): " << ctx->model->trouble().criterion
+      << " (value " << ctx->model->trouble().value << ") at " << who;
     ctx->trouble = true;
     ctx->trouble_message = s.str();
   }
@@ -84,7 +86,7 @@ PetscErrorCode PostStep(TS ts) {
     std::string who;
     PetscCall(DescribeParticle(ctx, ctx->model->characteristic_particle(), &who));
     std::ostringstream s;
-    s << "dt collapse at t = " << t << " us: stable step " << stable << " us is below -kessler_dt_min "
+    s << "dt collapse at t = " << t << " us (step " << step << "): stable step " << stable << " us is below -kessler_dt_min "
       << ctx->config.dt_min << " us, limited by " << who;
     PetscCall(StopRun(ctx, ts, s.str()));
     PetscFunctionReturn(0);
@@ -199,7 +201,7 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
   PetscCall(HoldConstantFields(ctx));
   PetscCall(InitialStep(ctx));
   if (ctx->trouble) {
-    PetscCall(PetscPrintf(ctx->comm, "kessler: %s\n", ctx->trouble_message.c_str()));
+    PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", ctx->trouble_message.c_str()));
     ctx->exit_status = 3;
     PetscFunctionReturn(0);
   }
@@ -227,7 +229,7 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
     TSConvergedReason reason;
     PetscCall(TSGetConvergedReason(ctx->ts, &reason));
     if (ctx->trouble) {
-      PetscCall(PetscPrintf(ctx->comm, "kessler: %s\n", ctx->trouble_message.c_str()));
+      PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", ctx->trouble_message.c_str()));
       PetscCall(RecordHistory(ctx, t, step, 0.0));
       PetscCall(WriteParticleFrame(ctx, t, step));
       ctx->exit_status = 3;

@@ -1,0 +1,28 @@
+"""Numerical trouble stops the run with a diagnostic naming the particle, its body, the
+criterion and the time, exit code 3; the outputs up to the stop stay readable."""
+import os
+import re
+
+import kessler_testlib as kt
+
+k = kt.parse_args()
+c = kt.Checks("numerical trouble")
+cases = {
+    # A step 60x the stable one: the contacts overshoot and a particle is crushed.
+    "blow_up": (["-kessler_dt_fixed", "0.01"], r"numerical trouble at t = [0-9.e-]+ us \(step \d+\): .+ at particle id \d+ \(body '(left|right)'\)"),
+    # A floor on the step above the stable step: dt collapse.
+    "dt_collapse": (["-kessler_dt_min", "1"], r"dt collapse at t = [0-9.e-]+ us \(step \d+\): stable step .* below -kessler_dt_min .* limited by particle id \d+ \(body '(left|right)'\)"),
+}
+for name, (args, pattern) in cases.items():
+    out, log = k.run(name, k.opts("collision") + args, expect=None)
+    import subprocess
+    code = subprocess.run([k.exe] + k.opts("collision") + args + ["-kessler_output_dir", out + "_again", "-kessler_progress_interval", "0"],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    c.check(f"{name}: exit code 3", code.returncode == 3, code.returncode)
+    c.check(f"{name}: diagnostic on stderr names particle, body, criterion and time", re.search(pattern, code.stderr) is not None,
+            code.stderr.strip().splitlines()[-1] if code.stderr.strip() else "(nothing on stderr)")
+    h = kt.history(out)
+    c.check(f"{name}: history.csv and the last frame are readable", len(h["time_us"]) >= 1 and os.path.exists(os.path.join(out, "particles.xmf")),
+            f"{len(h['time_us'])} history lines, last frame at t = {kt.frame(out)['time_us']}")
+    c.check(f"{name}: summary.json records the stop", kt.summary(out)["exit_status"] == 3, kt.summary(out)["exit_status"])
+c.done()
