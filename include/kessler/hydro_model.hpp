@@ -91,6 +91,8 @@ class HydroModel {
   bool prepare(const ParticleView& view, const double* X);  // thermo, images, neighbour list
   void update_list(const ParticleView& view, const double* X);
   void flag_trouble(std::size_t i, const char* criterion, double value);
+  template <class Visit>
+  void for_each_pair(Visit&& visit) const;
 
   std::vector<MaterialModel> materials_;
   ModelSettings settings_;

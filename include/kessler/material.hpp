@@ -42,6 +42,8 @@ struct Material {
 // Names: al6061t6, al2024t4, al1100o, cu_ofhc, steel4340, u075ti, tantalum, tungsten.
 std::vector<Material> builtin_materials();
 std::vector<std::string> builtin_material_names();
+// The built-in material of that name; throws std::invalid_argument listing the known names.
+Material builtin_material(const std::string& name);
 
 // An ideal gas (u = cv theta, P = (gamma - 1) rho u) with entropy zero at (rho0, theta0).
 // Interface units: cv in J/(kg K), rho0 in g/cm^3, theta0 in K.

@@ -39,8 +39,7 @@ Material resolve_material(OptionReader& opt, const std::string& name, const std:
   const auto names = builtin_material_names();
   const std::string pre = "material_" + name + "_";
   if (std::find(names.begin(), names.end(), name) != names.end()) {
-    for (const auto& mat : builtin_materials())
-      if (mat.name == name) m = mat;
+    m = builtin_material(name);
   } else if (opt.has(pre + "gamma")) {
     const double gamma = opt.real(pre + "gamma", 1.4, "", "ideal gas ratio of specific heats");
     if (!(gamma > 1)) throw InputError("-" + pre + "gamma must be > 1 (got " + format_real(gamma) + ")");

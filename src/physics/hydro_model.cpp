@@ -132,6 +132,26 @@ bool HydroModel::prepare(const ParticleView& view, const double* X) {
   return ok;
 }
 
+// Every listed pair within range: visit(i, j, result, real_j). Real pairs first, then
+// real-image pairs (j indexes the image point; its share is left to the mirror pair).
+template <class Visit>
+void HydroModel::for_each_pair(Visit&& visit) const {
+  using V3 = Eigen::Map<const Eigen::Vector3d>;
+  PairResult r;
+  for (const auto& pr : list_.real_pairs()) {
+    const int i = pr[0], j = pr[1];
+    if (pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * j]), V3(&vel_[3 * i]), V3(&vel_[3 * j]), side_[i], side_[j],
+                         settings_.pair, r))
+      visit(i, j, r, true);
+  }
+  for (const auto& pr : list_.ghost_pairs()) {
+    const int i = pr[0], g = pr[1];
+    if (pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * g]), V3(&vel_[3 * i]), V3(&vel_[3 * g]), side_[i], side_[g],
+                         settings_.pair, r))
+      visit(i, g, r, false);
+  }
+}
+
 bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   const bool ok = prepare(view, X);
   const std::size_t n = view.n;
@@ -143,48 +163,28 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   stiffness_.assign(n, 0.0);
   relative_speed_.assign(n, 0.0);
 
-  PairResult r;
   auto relative_speed2 = [&](int i, int j) {
     const double dx = vel_[3 * i] - vel_[3 * j], dy = vel_[3 * i + 1] - vel_[3 * j + 1],
                  dz = vel_[3 * i + 2] - vel_[3 * j + 2];
     return dx * dx + dy * dy + dz * dz;
   };
-  using V3 = Eigen::Map<const Eigen::Vector3d>;
-  for (const auto& pr : list_.real_pairs()) {
-    const int i = pr[0], j = pr[1];
-    if (!pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * j]), V3(&vel_[3 * i]), V3(&vel_[3 * j]), side_[i],
-                          side_[j], coef, r))
-      continue;
-    for (int d = 0; d < 3; ++d) {
-      force_[3 * i + d] += r.force_i[d];
-      force_[3 * j + d] -= r.force_i[d];
-    }
-    stretch_force_[i] += r.stretch_force_i;
-    stretch_force_[j] += r.stretch_force_j;
-    // The pair's dissipation is split half and half (frame-independent, >= 0 for each).
-    dissipation_[i] += 0.5 * r.dissipation;
-    dissipation_[j] += 0.5 * r.dissipation;
-    heat_[i] += r.heat_to_i;
-    heat_[j] -= r.heat_to_i;
-    stiffness_[i] += r.neighbour_stiffness;
-    stiffness_[j] += r.neighbour_stiffness;
-    const double w2 = relative_speed2(i, j);
-    relative_speed_[i] = std::max(relative_speed_[i], w2);
-    relative_speed_[j] = std::max(relative_speed_[j], w2);
-  }
-  // Real-image pairs act on the real particle; the mirror pair does the rest from the other side.
-  for (const auto& pr : list_.ghost_pairs()) {
-    const int i = pr[0], g = pr[1];
-    if (!pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * g]), V3(&vel_[3 * i]), V3(&vel_[3 * g]), side_[i],
-                          side_[g], coef, r))
-      continue;
+  for_each_pair([&](int i, int j, const PairResult& r, bool real_j) {
     for (int d = 0; d < 3; ++d) force_[3 * i + d] += r.force_i[d];
     stretch_force_[i] += r.stretch_force_i;
+    // The pair's dissipation is split half and half (frame-independent, >= 0 for each).
     dissipation_[i] += 0.5 * r.dissipation;
     heat_[i] += r.heat_to_i;
     stiffness_[i] += r.neighbour_stiffness;
-    relative_speed_[i] = std::max(relative_speed_[i], relative_speed2(i, g));
-  }
+    const double w2 = relative_speed2(i, j);
+    relative_speed_[i] = std::max(relative_speed_[i], w2);
+    if (!real_j) return;  // an image: its share belongs to the mirror pair
+    for (int d = 0; d < 3; ++d) force_[3 * j + d] -= r.force_i[d];
+    stretch_force_[j] += r.stretch_force_j;
+    dissipation_[j] += 0.5 * r.dissipation;
+    heat_[j] -= r.heat_to_i;
+    stiffness_[j] += r.neighbour_stiffness;
+    relative_speed_[j] = std::max(relative_speed_[j], w2);
+  });
 
   double tmin = std::numeric_limits<double>::max();
   std::size_t imin = 0;
@@ -238,23 +238,10 @@ EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
   prepare(view, X);
   const std::size_t n = view.n;
   contact_energy_.assign(n, 0.0);
-  PairResult r;
-  using V3 = Eigen::Map<const Eigen::Vector3d>;
-  for (const auto& pr : list_.real_pairs()) {
-    const int i = pr[0], j = pr[1];
-    if (!pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * j]), V3(&vel_[3 * i]), V3(&vel_[3 * j]), side_[i],
-                          side_[j], settings_.pair, r))
-      continue;
+  for_each_pair([&](int i, int j, const PairResult& r, bool real_j) {
     contact_energy_[i] += 0.5 * r.contact_energy;
-    contact_energy_[j] += 0.5 * r.contact_energy;
-  }
-  for (const auto& pr : list_.ghost_pairs()) {
-    const int i = pr[0], g = pr[1];
-    if (!pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * g]), V3(&vel_[3 * i]), V3(&vel_[3 * g]), side_[i],
-                          side_[g], settings_.pair, r))
-      continue;
-    contact_energy_[i] += 0.5 * r.contact_energy;
-  }
+    if (real_j) contact_energy_[j] += 0.5 * r.contact_energy;
+  });
   EnergyBalance b;
   b.particles = n;
   for (std::size_t i = 0; i < n; ++i) {

@@ -288,3 +288,15 @@ double interface_value(const Material& m, const std::string& param) {
 }
 
 }  // namespace kessler
+
+namespace kessler {
+
+Material builtin_material(const std::string& name) {
+  for (const auto& m : builtin_materials())
+    if (m.name == name) return m;
+  std::string known;
+  for (const auto& n : builtin_material_names()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown material '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace kessler

@@ -16,11 +16,7 @@
 namespace kessler {
 namespace {
 
-Material builtin(const std::string& name) {
-  for (const auto& m : builtin_materials())
-    if (m.name == name) return m;
-  throw std::runtime_error("no built-in material " + name);
-}
+Material builtin(const std::string& name) { return builtin_material(name); }
 
 // Air-like gas: gamma 1.4, cv 718 J/(kg K), rho0 1.2e-3 g/cm^3.
 Material test_gas() { return make_ideal_gas("air", 1.4, 718.0, 1.2e-3); }

@@ -15,11 +15,7 @@
 namespace kessler {
 namespace {
 
-Material builtin(const std::string& name) {
-  for (const auto& m : builtin_materials())
-    if (m.name == name) return m;
-  throw std::runtime_error("no built-in material " + name);
-}
+Material builtin(const std::string& name) { return builtin_material(name); }
 
 std::unique_ptr<HydroModel> make_model(const std::vector<Material>& materials,
                                        const std::vector<SymmetryPlane>& planes = {},

@@ -13,11 +13,7 @@
 namespace kessler {
 namespace {
 
-Material builtin(const std::string& name) {
-  for (const auto& m : builtin_materials())
-    if (m.name == name) return m;
-  throw std::runtime_error("no built-in material " + name);
-}
+Material builtin(const std::string& name) { return builtin_material(name); }
 
 TEST(BuiltinMaterials, AllNamesPresent) {
   const std::vector<std::string> expected = {"al6061t6", "al2024t4", "al1100o", "cu_ofhc",
