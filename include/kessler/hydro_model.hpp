@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "kessler/element.hpp"
 #include "kessler/eos.hpp"
 #include "kessler/material.hpp"
 #include "kessler/neighbour_search.hpp"
@@ -20,6 +21,7 @@ struct MaterialModel {
   std::shared_ptr<const Eos> eos;
   double bulk_modulus = 0;   // K0, Mbar
   double modulus_exponent = 0;
+  double shear_modulus = 0;  // mu of the element deviatoric term (G0), Mbar
   explicit MaterialModel(const Material& m);
 };
 
@@ -28,11 +30,13 @@ struct EnergyBalance {
   double kinetic = 0;        // sum p^2/2m + H^2/2M
   double internal = 0;       // sum m u(rho, s)
   double contact = 0;        // penalty energy
+  double elastic = 0;        // element energy: deviatoric + tension
   double entropy = 0;
   double mass = 0;
   double momentum[3] = {0, 0, 0};
   std::size_t particles = 0;
-  double total() const { return kinetic + internal + contact; }
+  double total() const { return kinetic + internal + contact + elastic; }
+  std::size_t elements = 0;  // intact elements
 };
 
 // First numerical trouble met in an evaluation.
@@ -46,6 +50,9 @@ struct Trouble {
 struct ModelSettings {
   PairCoefficients pair;
   double skin = 0.1;         // Verlet skin as a fraction of the largest reference radius
+  // Elements: the tension term's modulus is tension_coefficient * K0 (method.md §3 eq. 3 has 1).
+  double tension_coefficient = 1.0;
+  Quadrature quadrature = Quadrature::full;
 };
 
 class HydroModel {
@@ -93,6 +100,9 @@ class HydroModel {
   void flag_trouble(std::size_t i, const char* criterion, double value);
   template <class Visit>
   void for_each_pair(Visit&& visit) const;
+  template <class Visit>
+  void for_each_element(const ParticleView& view, const double* X, Visit&& visit);
+  const ElementReference& element_reference(double h0);
 
   std::vector<MaterialModel> materials_;
   ModelSettings settings_;
@@ -108,9 +118,12 @@ class HydroModel {
   std::vector<PairSide> side_;
   std::vector<double> reach_;
   // Accumulators of the pair loop (real particles).
+  std::vector<char> in_element_;
   std::vector<double> force_, stretch_force_, dissipation_, heat_, contact_energy_, stiffness_,
       relative_speed_;
   Thermo thermo_;
+  std::vector<int> local_of_id_;  // global id -> local index (-1: not here)
+  std::vector<std::pair<double, ElementReference>> element_refs_;  // by reference radius
   double characteristic_time_ = 0;
   std::size_t characteristic_particle_ = 0;
   Trouble trouble_;

@@ -16,6 +16,10 @@ constexpr int H = 7;        // momentum conjugate to F
 constexpr int entropy = 8;  // S = m s, total entropy of the particle
 constexpr int element = 9;  // element variables: plastic strain (6), eff. plastic strain, d, D
 constexpr int element_size = 9;
+constexpr int plastic_strain = element;          // Ep: xx, yy, zz, yz, xz, xy
+constexpr int effective_plastic_strain = element + 6;
+constexpr int deviatoric_damage = element + 7;   // d
+constexpr int normal_damage = element + 8;       // D
 constexpr int block = 18;
 }  // namespace state
 
@@ -24,6 +28,7 @@ namespace flag {
 constexpr int on_plane_shift = 0;   // bits 0..5: particle lies on symmetry plane k
 constexpr int on_plane_mask = 0x3f;
 constexpr int body_centre = 1 << 6; // BCC body-centre site (else corner)
+constexpr int has_element = 1 << 7; // body centre of an element (its 8 corners in `corners`)
 }  // namespace flag
 
 constexpr double pi = 3.14159265358979323846;
@@ -42,6 +47,9 @@ struct ParticleView {
   const int* body = nullptr;
   const int* flags = nullptr;
   const int* id = nullptr;    // global id
+  // Element connectivity by global id, 8 per particle: the corners of the element whose body
+  // centre this particle is (flag::has_element), -1 otherwise. Ids survive deletion and migration.
+  const int* corners = nullptr;
 };
 
 }  // namespace kessler

@@ -13,6 +13,7 @@ namespace kessler {
 struct BodySpec {
   BodyGeometry geometry;
   int material = 0;                  // index into the model's materials
+  bool strength = false;             // build the BCC elements of the body (method.md §2)
   Eigen::Vector3d velocity{0, 0, 0}; // cm/us
   double temperature = 0;            // K (0: the material's reference temperature)
   // Standing-wave velocity added along one axis, v[axis] += amplitude sin(pi waves (x - lo) / L)
@@ -27,9 +28,11 @@ struct ParticleSet {
   std::vector<double> state;  // state::block per particle
   std::vector<double> mass, h0;
   std::vector<int> material, body, flags, id;
+  std::vector<int> corners;  // 8 per particle (ParticleView::corners)
   std::size_t size() const { return mass.size(); }
   ParticleView view() const {
-    return ParticleView{size(), mass.data(), h0.data(), material.data(), body.data(), flags.data(), id.data()};
+    return ParticleView{size(),      mass.data(),  h0.data(), material.data(), body.data(),
+                        flags.data(), id.data(), corners.data()};
   }
   void erase_if(const std::vector<char>& remove);
 };
@@ -37,6 +40,7 @@ struct ParticleSet {
 struct BodyReport {
   std::string name;
   std::size_t particles = 0;
+  std::size_t elements = 0;
   double mass = 0;        // g, of the mirrored body
   double stretch = 1;     // initial F (1 unless the body is pressurized)
   double pressure = 0;    // Mbar, initial particle pressure

@@ -324,6 +324,12 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   ms.pair.series = opt.choice("kessler_contact_springs", "series", {"series", "parallel"}, "penalty stiffness of a pair") == "series";
   ms.pair.stiffening = opt.boolean("kessler_contact_stiffening", !report, "penalty stiffness follows K(rho) = K0 (rho/rho0)^K'");
   ms.skin = opt.positive("kessler_skin", 0.1, "", "Verlet skin of the neighbour list, fraction of the largest reference radius");
+  ms.tension_coefficient = opt.positive("kessler_tension_coefficient", 1.0, "",
+                                        "element tension term modulus as a multiple of the material's K0 (method.md eq. 3: 1)");
+  ms.quadrature = opt.choice("kessler_element_quadrature", "full", {"full", "centroid"},
+                             "quadrature of the element deviatoric energy (full 2x2x2 has no hourglass modes)") == "full"
+                      ? Quadrature::full
+                      : Quadrature::centroid;
 
   // Scene
   opt.document("<body>_shape", "sphere", "", "sphere, box, cylinder, hollow_sphere, hollow_cylinder");
@@ -337,6 +343,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   opt.document("<body>_velocity", "0,0,0", "km/s", "initial velocity");
   opt.document("<body>_spacing", "-", "cm", "BCC cube edge a (each body its own resolution)");
   opt.document("<body>_temperature", "reference", "K", "initial temperature (default: the material's reference)");
+  opt.document("<body>_strength", "false", "", "build the body's 9-node strength elements (elastic shear and tension; plasticity and damage are not in this version)");
   opt.document("<body>_velocity_sine", "-", "km/s,-,-", "standing-wave velocity A,axis,n: v[axis] += A sin(pi n (x - lo)/L) over the body");
   opt.document("material_<name>_<param>", "table", "", "override a material parameter (see README)");
 
@@ -375,6 +382,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     spec.velocity = opt.vector3(pre + "velocity", Eigen::Vector3d::Zero(), "km/s", "initial velocity") *
                     units::velocity_from_km_per_s;
     spec.temperature = opt.real(pre + "temperature", 0, "K", "initial temperature");
+    spec.strength = opt.boolean(pre + "strength", false, "strength elements");
     const std::vector<double> sine = opt.reals(pre + "velocity_sine", "", "km/s,-,-",
                                                "standing-wave velocity amplitude,axis(0-2),half-waves over the body");
     if (!sine.empty()) {
@@ -397,6 +405,12 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
       spec.material = static_cast<int>(materials.size() - 1);
     } else {
       spec.material = static_cast<int>(it - material_names.begin());
+    }
+    if (spec.strength) {
+      if (!(materials[spec.material].G0 > 0))
+        throw InputError("-" + pre + "strength: material '" + mat + "' has no shear modulus (give -material_" + mat + "_G0)");
+      if (!planes.empty())
+        throw InputError("-" + pre + "strength: elements do not work with symmetry planes in this version");
     }
     cfg.bodies.push_back(spec);
   }

@@ -79,9 +79,10 @@ PetscErrorCode RecordHistory(AppCtx* ctx, double time, long step, double dt) {
   using namespace units;
   ctx->history->append({time, static_cast<double>(step), dt, static_cast<double>(b.particles),
                         b.kinetic * energy_to_J, b.internal * energy_to_J, b.contact * energy_to_J,
-                        b.total() * energy_to_J, ctx->removed_energy * energy_to_J, error * energy_to_J,
+                        b.elastic * energy_to_J, b.total() * energy_to_J, ctx->removed_energy * energy_to_J, error * energy_to_J,
                         b.momentum[0] * momentum_to_SI, b.momentum[1] * momentum_to_SI,
-                        b.momentum[2] * momentum_to_SI, b.entropy * entropy_to_J_per_K, b.mass});
+                        b.momentum[2] * momentum_to_SI, b.entropy * entropy_to_J_per_K, b.mass,
+                        static_cast<double>(b.elements)});
   PetscFunctionReturn(0);
 }
 

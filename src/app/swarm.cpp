@@ -4,7 +4,8 @@
 namespace kessler {
 
 namespace {
-const char* const kConstantFields[] = {"mass", "h0", "material", "body", "flags", "gid"};
+const char* const kConstantFields[] = {"mass", "h0", "material", "body", "flags", "gid", "corners"};
+constexpr int kConstantFieldCount = 7;
 }
 
 PetscErrorCode CreateSwarm(AppCtx* ctx, const ParticleSet& particles) {
@@ -21,12 +22,13 @@ PetscErrorCode CreateSwarm(AppCtx* ctx, const ParticleSet& particles) {
   PetscCall(DMSwarmRegisterPetscDatatypeField(sw, "body", 1, PETSC_INT));
   PetscCall(DMSwarmRegisterPetscDatatypeField(sw, "flags", 1, PETSC_INT));
   PetscCall(DMSwarmRegisterPetscDatatypeField(sw, "gid", 1, PETSC_INT));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(sw, "corners", 8, PETSC_INT));
   PetscCall(DMSwarmFinalizeFieldRegister(sw));
   const PetscInt n = static_cast<PetscInt>(particles.size());
   PetscCall(DMSwarmSetLocalSizes(sw, n, 16));
 
   PetscReal *st, *mass, *h0;
-  PetscInt *mat, *body, *flags, *gid;
+  PetscInt *mat, *body, *flags, *gid, *corners;
   PetscCall(DMSwarmGetField(sw, "state", nullptr, nullptr, (void**)&st));
   PetscCall(DMSwarmGetField(sw, "mass", nullptr, nullptr, (void**)&mass));
   PetscCall(DMSwarmGetField(sw, "h0", nullptr, nullptr, (void**)&h0));
@@ -34,6 +36,7 @@ PetscErrorCode CreateSwarm(AppCtx* ctx, const ParticleSet& particles) {
   PetscCall(DMSwarmGetField(sw, "body", nullptr, nullptr, (void**)&body));
   PetscCall(DMSwarmGetField(sw, "flags", nullptr, nullptr, (void**)&flags));
   PetscCall(DMSwarmGetField(sw, "gid", nullptr, nullptr, (void**)&gid));
+  PetscCall(DMSwarmGetField(sw, "corners", nullptr, nullptr, (void**)&corners));
   for (PetscInt i = 0; i < n; ++i) {
     for (int b = 0; b < state::block; ++b) st[i * state::block + b] = particles.state[i * state::block + b];
     mass[i] = particles.mass[i];
@@ -42,7 +45,9 @@ PetscErrorCode CreateSwarm(AppCtx* ctx, const ParticleSet& particles) {
     body[i] = particles.body[i];
     flags[i] = particles.flags[i];
     gid[i] = particles.id[i];
+    for (int a = 0; a < 8; ++a) corners[8 * i + a] = particles.corners[8 * i + a];
   }
+  PetscCall(DMSwarmRestoreField(sw, "corners", nullptr, nullptr, (void**)&corners));
   PetscCall(DMSwarmRestoreField(sw, "gid", nullptr, nullptr, (void**)&gid));
   PetscCall(DMSwarmRestoreField(sw, "flags", nullptr, nullptr, (void**)&flags));
   PetscCall(DMSwarmRestoreField(sw, "body", nullptr, nullptr, (void**)&body));
@@ -66,12 +71,14 @@ PetscErrorCode HoldConstantFields(AppCtx* ctx) {
   PetscFunctionBeginUser;
   if (ctx->fields_held) PetscFunctionReturn(0);
   PetscInt n;
-  void* ptr[6];
+  void* ptr[kConstantFieldCount];
   PetscCall(DMSwarmGetLocalSize(ctx->swarm, &n));
-  for (int k = 0; k < 6; ++k) PetscCall(DMSwarmGetField(ctx->swarm, kConstantFields[k], nullptr, nullptr, &ptr[k]));
+  for (int k = 0; k < kConstantFieldCount; ++k)
+    PetscCall(DMSwarmGetField(ctx->swarm, kConstantFields[k], nullptr, nullptr, &ptr[k]));
   static_assert(sizeof(PetscInt) == sizeof(int), "kessler expects 32-bit PetscInt");
   ctx->view = ParticleView{static_cast<std::size_t>(n), (const double*)ptr[0], (const double*)ptr[1],
-                           (const int*)ptr[2], (const int*)ptr[3], (const int*)ptr[4], (const int*)ptr[5]};
+                           (const int*)ptr[2], (const int*)ptr[3], (const int*)ptr[4], (const int*)ptr[5],
+                           (const int*)ptr[6]};
   ctx->fields_held = true;
   PetscFunctionReturn(0);
 }
@@ -79,9 +86,10 @@ PetscErrorCode HoldConstantFields(AppCtx* ctx) {
 PetscErrorCode ReleaseConstantFields(AppCtx* ctx) {
   PetscFunctionBeginUser;
   if (!ctx->fields_held) PetscFunctionReturn(0);
-  void* ptr[6] = {(void*)ctx->view.mass, (void*)ctx->view.h0, (void*)ctx->view.material,
-                  (void*)ctx->view.body, (void*)ctx->view.flags, (void*)ctx->view.id};
-  for (int k = 5; k >= 0; --k) PetscCall(DMSwarmRestoreField(ctx->swarm, kConstantFields[k], nullptr, nullptr, &ptr[k]));
+  void* ptr[kConstantFieldCount] = {(void*)ctx->view.mass,  (void*)ctx->view.h0,    (void*)ctx->view.material,
+                                    (void*)ctx->view.body,  (void*)ctx->view.flags, (void*)ctx->view.id,
+                                    (void*)ctx->view.corners};
+  for (int k = kConstantFieldCount - 1; k >= 0; --k) PetscCall(DMSwarmRestoreField(ctx->swarm, kConstantFields[k], nullptr, nullptr, &ptr[k]));
   ctx->fields_held = false;
   ctx->view = ParticleView{};
   PetscFunctionReturn(0);

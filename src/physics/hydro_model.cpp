@@ -9,7 +9,7 @@ namespace kessler {
 
 MaterialModel::MaterialModel(const Material& m)
     : material(m), eos(make_eos(m)), bulk_modulus(m.reference_bulk_modulus()),
-      modulus_exponent(m.bulk_modulus_exponent()) {}
+      modulus_exponent(m.bulk_modulus_exponent()), shear_modulus(m.G0) {}
 
 HydroModel::HydroModel(std::vector<MaterialModel> materials, ModelSettings settings, MirrorImages mirrors)
     : materials_(std::move(materials)), settings_(settings), mirrors_(std::move(mirrors)) {
@@ -103,6 +103,10 @@ void HydroModel::update_list(const ParticleView& view, const double* X) {
     skin_ = settings_.skin * max_h0;
     mirrors_.select(xyz_.data(), n, view.flags, 2 * max_reach + skin_);
     list_xyz_.assign(xyz_.begin(), xyz_.begin() + 3 * n);
+    int max_id = -1;
+    for (std::size_t i = 0; i < n; ++i) max_id = std::max(max_id, view.id[i]);
+    local_of_id_.assign(static_cast<std::size_t>(max_id + 1), -1);
+    for (std::size_t i = 0; i < n; ++i) local_of_id_[view.id[i]] = static_cast<int>(i);
     list_h_.resize(n);
     for (std::size_t i = 0; i < n; ++i) list_h_[i] = side_[i].h;
   }
@@ -152,6 +156,54 @@ void HydroModel::for_each_pair(Visit&& visit) const {
   }
 }
 
+const ElementReference& HydroModel::element_reference(double h0) {
+  for (const auto& r : element_refs_)
+    if (r.first == h0) return r.second;
+  const double a = h0 / reference_radius(1.0);
+  element_refs_.emplace_back(h0, make_element_reference(cube_element_positions(Eigen::Vector3d::Zero(), a)));
+  return element_refs_.back().second;
+}
+
+// Every intact element of the particles here: visit(nodes, result) with the 9 local indices
+// (corners 0..7, body centre 8). An element acts while d or D is below 1 and all its particles
+// exist (a deleted corner removes the element).
+template <class Visit>
+void HydroModel::for_each_element(const ParticleView& view, const double* X, Visit&& visit) {
+  if (!view.corners) return;
+  std::array<Eigen::Vector3d, 9> x;
+  std::array<double, 9> stretch, mass;
+  std::array<int, 9> nodes;
+  ElementInternal internal;
+  for (std::size_t e = 0; e < view.n; ++e) {
+    if (!(view.flags[e] & flag::has_element)) continue;
+    const double* s = X + e * state::block;
+    internal.d = s[state::deviatoric_damage];
+    internal.D = s[state::normal_damage];
+    if (internal.d >= 1 && internal.D >= 1) continue;  // eroded
+    bool complete = true;
+    for (int a = 0; a < 8 && complete; ++a) {
+      const int id = view.corners[8 * e + a];
+      complete = id >= 0 && static_cast<std::size_t>(id) < local_of_id_.size() && local_of_id_[id] >= 0;
+      if (complete) nodes[a] = local_of_id_[id];
+    }
+    if (!complete) continue;
+    nodes[8] = static_cast<int>(e);
+    for (int a = 0; a < 9; ++a) {
+      const double* q = X + static_cast<std::size_t>(nodes[a]) * state::block;
+      x[a] = Eigen::Vector3d(q[state::c], q[state::c + 1], q[state::c + 2]);
+      stretch[a] = q[state::stretch];
+      mass[a] = view.mass[nodes[a]];
+    }
+    const double* ep = s + state::plastic_strain;
+    internal.plastic_strain << ep[0], ep[5], ep[4], ep[5], ep[1], ep[3], ep[4], ep[3], ep[2];
+    const MaterialModel& mm = materials_[view.material[e]];
+    const ElementResult r = element_response(element_reference(view.h0[e]), x, stretch, mass, internal,
+                                             mm.shear_modulus, settings_.tension_coefficient * mm.bulk_modulus,
+                                             settings_.quadrature);
+    visit(nodes, r);
+  }
+}
+
 bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   const bool ok = prepare(view, X);
   const std::size_t n = view.n;
@@ -184,6 +236,16 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     heat_[j] -= r.heat_to_i;
     stiffness_[j] += r.neighbour_stiffness;
     relative_speed_[j] = std::max(relative_speed_[j], w2);
+  });
+  // Element strength: deviatoric and tension forces on the 9 centres and stretches.
+  in_element_.assign(n, 0);
+  for_each_element(view, X, [&](const std::array<int, 9>& nodes, const ElementResult& r) {
+    for (int a = 0; a < 9; ++a) {
+      const int k = nodes[a];
+      for (int d = 0; d < 3; ++d) force_[3 * k + d] += r.centre_force[a][d];
+      stretch_force_[k] += r.stretch_force[a];
+      in_element_[k] = 1;
+    }
   });
 
   double tmin = std::numeric_limits<double>::max();
@@ -219,10 +281,14 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     // omega^2 = (k_eos + 2 sum k xi^2 h0^2) / M). RK2 amplifies an undamped oscillation by
     // (omega dt)^4 / 4 per step, which the report's bulk viscosity (c1 = 0.01) outweighs only
     // for omega dt < ~0.2: the oscillation times are 1 / (2 omega), so C = 0.3 gives 0.15.
-    double t = side_[i].h / (cs + std::sqrt(relative_speed_[i]));
+    // In an element the longitudinal wave speed sqrt(cs^2 + 4/3 mu/rho) sets the crossing time,
+    // and the tension term adds a spring on the stretch of the EOS's size.
+    const double mu = in_element_[i] ? materials_[view.material[i]].shear_modulus : 0.0;
+    const double cl = std::sqrt(cs * cs + 4.0 / 3.0 * mu / rho);
+    double t = side_[i].h / (cl + std::sqrt(relative_speed_[i]));
     const double ksum = stiffness_[i];
     if (ksum > 0) t = std::min(t, 0.5 / std::sqrt(4.0 / 3.0 * ksum / m));
-    const double k_stretch = 9 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0;
+    const double k_stretch = (in_element_[i] ? 18.0 : 9.0) * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0;
     t = std::min(t, 0.5 / std::sqrt(k_stretch / M));
     if (t < tmin) {
       tmin = t;
@@ -244,6 +310,10 @@ EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
   });
   EnergyBalance b;
   b.particles = n;
+  for_each_element(view, X, [&](const std::array<int, 9>&, const ElementResult& r) {
+    b.elastic += r.deviatoric_energy + r.tension_energy;  // elements and mirrors do not mix yet
+    b.elements++;
+  });
   for (std::size_t i = 0; i < n; ++i) {
     const double* x = X + i * state::block;
     const double w = mirrors_.multiplicity(view.flags[i]);

@@ -1,6 +1,7 @@
 #include "kessler/scene.hpp"
 
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 namespace kessler {
@@ -16,6 +17,7 @@ void ParticleSet::erase_if(const std::vector<char>& remove) {
     body[k] = body[i];
     flags[k] = flags[i];
     id[k] = id[i];
+    for (int a = 0; a < 8; ++a) corners[8 * k + a] = corners[8 * i + a];
     ++k;
   }
   state.resize(k * state::block);
@@ -25,6 +27,7 @@ void ParticleSet::erase_if(const std::vector<char>& remove) {
   body.resize(k);
   flags.resize(k);
   id.resize(k);
+  corners.resize(8 * k);
 }
 
 double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef, double spacing, double s) {
@@ -93,6 +96,8 @@ ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroMode
     const auto sites = generate_sites(body.geometry, mirrors.planes());
     BodyReport rep;
     rep.name = body.geometry.name;
+    std::map<std::array<int, 3>, int> corner_id;  // lattice index of a corner site -> global id
+    std::vector<std::pair<std::size_t, std::array<int, 3>>> centres;
     rep.stretch = F;
     rep.pressure = mm.eos->evaluate(mm.material.rho0 / (F * F * F), s).P;
     for (const auto& site : sites) {
@@ -131,10 +136,29 @@ ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroMode
       set.material.push_back(body.material);
       set.body.push_back(static_cast<int>(b));
       set.flags.push_back(on_plane | (site.body_centre ? flag::body_centre : 0));
+      set.corners.insert(set.corners.end(), 8, -1);
+      if (site.body_centre) centres.emplace_back(set.size() - 1, site.cell);
+      else corner_id[site.cell] = next_id;
       set.id.push_back(next_id++);
       rep.particles++;
       rep.mass += mirrors.multiplicity(on_plane) * m;
     }
+    // One element per cube whose 8 corners and body centre all exist (method.md §2).
+    if (body.strength)
+      for (const auto& [index, cell] : centres) {
+        int nodes[8];
+        bool complete = true;
+        for (int a = 0; a < 8 && complete; ++a) {
+          const std::array<int, 3> c = {cell[0] + (a & 1), cell[1] + ((a >> 1) & 1), cell[2] + ((a >> 2) & 1)};
+          auto it = corner_id.find(c);
+          complete = it != corner_id.end();
+          if (complete) nodes[a] = it->second;
+        }
+        if (!complete) continue;
+        for (int a = 0; a < 8; ++a) set.corners[8 * index + a] = nodes[a];
+        set.flags[index] |= flag::has_element;
+        rep.elements++;
+      }
     if (report) report->push_back(rep);
   }
   return set;

@@ -70,6 +70,8 @@ void perturb(ParticleSet& set, const HydroModel& model, unsigned seed, double am
   }
 }
 
+void rk2_steps(HydroModel& model, ParticleSet& set, int steps, double cfl, double* max_speed);
+
 // dE/dt along the flow, by central differences of the energy balance.
 double energy_rate(HydroModel& model, const ParticleSet& set, const std::vector<double>& rate, double eps) {
   std::vector<double> plus = set.state, minus = set.state;
@@ -100,13 +102,15 @@ struct Scene {
   ParticleSet set;
 };
 
-Scene impact_scene(const std::vector<SymmetryPlane>& planes, PairCoefficients coef = PairCoefficients{}) {
+Scene impact_scene(const std::vector<SymmetryPlane>& planes, PairCoefficients coef = PairCoefficients{},
+                   bool strength = false) {
   Scene s;
   s.model = make_model({builtin("al6061t6"), builtin("cu_ofhc")}, planes, coef);
   // A copper sphere pressed into an aluminium plate, different resolutions.
   std::vector<BodySpec> bodies = {
       box("plate", {0.36, 0.36, 0.09}, {0, 0, -0.045}, 0.03, 0),
       sphere("ball", 0.16, {0, 0, 0.08 - 0.012}, 0.02, 1, {0, 0, -0.3})};
+  for (auto& b : bodies) b.strength = strength;
   s.set = build_particles(bodies, *s.model, nullptr);
   return s;
 }
@@ -129,6 +133,43 @@ TEST(HydroModel, RightHandSideConservesEnergy) {
       // The test can fail: a wrong sign in the bulk viscosity's entropy share breaks it.
     }
   }
+}
+
+// With strength elements: their deviatoric and tension forces are gradients of the stored
+// element energy, so the flow still conserves the total.
+TEST(HydroModel, RightHandSideWithElementsConservesEnergy) {
+  Scene s = impact_scene({}, PairCoefficients{}, true);
+  perturb(s.set, *s.model, 17);
+  // Open some elements: stretch the plate so the tension term acts.
+  for (std::size_t i = 0; i < s.set.size(); ++i)
+    if (s.set.body[i] == 0) s.set.state[i * state::block + state::c] *= 1.01;
+  std::vector<double> rate(s.set.state.size());
+  ASSERT_TRUE(s.model->rhs(s.set.view(), s.set.state.data(), rate.data()));
+  const EnergyBalance b = s.model->balance(s.set.view(), s.set.state.data());
+  EXPECT_GT(b.elements, 100u);
+  EXPECT_GT(b.elastic, 1e-3 * b.kinetic);
+  const double scale = power_scale(s.set, rate);
+  const double dEdt = energy_rate(*s.model, s.set, rate, 1e-6);
+  EXPECT_LT(std::abs(dEdt), 1e-7 * scale) << "dE/dt " << dEdt << " of gross power " << scale;
+  // Momentum: element forces are internal.
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  double fscale = 0;
+  for (std::size_t i = 0; i < s.set.size(); ++i) {
+    Eigen::Map<const Eigen::Vector3d> f(&rate[i * state::block + state::p]);
+    force += f;
+    fscale += f.norm();
+  }
+  EXPECT_LT(force.norm(), 1e-13 * fscale);
+}
+
+TEST(HydroModel, BodyWithElementsInItsReferenceStateStaysAtRest) {
+  auto model = make_model({builtin("al6061t6")});
+  BodySpec block = box("block", {0.2, 0.16, 0.12}, {0.01, 0, 0}, 0.02, 0);
+  block.strength = true;
+  ParticleSet set = build_particles({block}, *model, nullptr);
+  double vmax = 0;
+  rk2_steps(*model, set, 500, 0.3, &vmax);
+  EXPECT_LT(vmax, 1e-8 * model->materials()[0].material.c0);
 }
 
 TEST(HydroModel, EntropyProductionIsNonNegative) {
