@@ -409,8 +409,6 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     if (spec.strength) {
       if (!(materials[spec.material].G0 > 0))
         throw InputError("-" + pre + "strength: material '" + mat + "' has no shear modulus (give -material_" + mat + "_G0)");
-      if (!planes.empty())
-        throw InputError("-" + pre + "strength: elements do not work with symmetry planes in this version");
     }
     cfg.bodies.push_back(spec);
   }

@@ -237,13 +237,19 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     stiffness_[j] += r.neighbour_stiffness;
     relative_speed_[j] = std::max(relative_speed_[j], w2);
   });
-  // Element strength: deviatoric and tension forces on the 9 centres and stretches.
+  // Element strength: deviatoric and tension forces on the 9 centres and stretches. An element
+  // never lies on a plane (its body centre is half a cell off), but a corner on a plane also
+  // belongs to the element's mirror images (method.md §11): they add the reflections of the
+  // element's force on it, i.e. its tangential part once per image, and the same stretch force.
   in_element_.assign(n, 0);
   for_each_element(view, X, [&](const std::array<int, 9>& nodes, const ElementResult& r) {
     for (int a = 0; a < 9; ++a) {
       const int k = nodes[a];
-      for (int d = 0; d < 3; ++d) force_[3 * k + d] += r.centre_force[a][d];
-      stretch_force_[k] += r.stretch_force[a];
+      bool fixed[3];
+      mirrors_.constrained_axes(view.flags[k], fixed);
+      const int images = (fixed[0] ? 2 : 1) * (fixed[1] ? 2 : 1) * (fixed[2] ? 2 : 1);
+      for (int d = 0; d < 3; ++d) force_[3 * k + d] += fixed[d] ? 0.0 : images * r.centre_force[a][d];
+      stretch_force_[k] += images * r.stretch_force[a];
       in_element_[k] = 1;
     }
   });
@@ -311,7 +317,8 @@ EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
   EnergyBalance b;
   b.particles = n;
   for_each_element(view, X, [&](const std::array<int, 9>&, const ElementResult& r) {
-    b.elastic += r.deviatoric_energy + r.tension_energy;  // elements and mirrors do not mix yet
+    // Each element stands for its mirror images too: counted like a particle off every plane.
+    b.elastic += mirrors_.multiplicity(0) * (r.deviatoric_energy + r.tension_energy);
     b.elements++;
   });
   for (std::size_t i = 0; i < n; ++i) {

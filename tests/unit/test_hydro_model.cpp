@@ -137,8 +137,11 @@ TEST(HydroModel, RightHandSideConservesEnergy) {
 
 // With strength elements: their deviatoric and tension forces are gradients of the stored
 // element energy, so the flow still conserves the total.
-TEST(HydroModel, RightHandSideWithElementsConservesEnergy) {
-  Scene s = impact_scene({}, PairCoefficients{}, true);
+class ElementEnergy : public ::testing::TestWithParam<bool> {};
+TEST_P(ElementEnergy, RightHandSideConservesEnergy) {
+  const bool planes = GetParam();
+  Scene s = impact_scene(planes ? std::vector<SymmetryPlane>{{0, 0.0, 1}, {1, 0.0, 1}} : std::vector<SymmetryPlane>{},
+                         PairCoefficients{}, true);
   perturb(s.set, *s.model, 17);
   // Open some elements: stretch the plate so the tension term acts.
   for (std::size_t i = 0; i < s.set.size(); ++i)
@@ -151,6 +154,7 @@ TEST(HydroModel, RightHandSideWithElementsConservesEnergy) {
   const double scale = power_scale(s.set, rate);
   const double dEdt = energy_rate(*s.model, s.set, rate, 1e-6);
   EXPECT_LT(std::abs(dEdt), 1e-7 * scale) << "dE/dt " << dEdt << " of gross power " << scale;
+  if (planes) return;  // the planes are walls for the normal momentum
   // Momentum: element forces are internal.
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   double fscale = 0;
@@ -161,6 +165,8 @@ TEST(HydroModel, RightHandSideWithElementsConservesEnergy) {
   }
   EXPECT_LT(force.norm(), 1e-13 * fscale);
 }
+
+INSTANTIATE_TEST_SUITE_P(FullAndQuarterModel, ElementEnergy, ::testing::Bool());
 
 TEST(HydroModel, BodyWithElementsInItsReferenceStateStaysAtRest) {
   auto model = make_model({builtin("al6061t6")});
@@ -218,11 +224,14 @@ TEST(HydroModel, GalileanInvariance) {
     }
 }
 
-// The half model (plane x = 0) gives every particle the force of the full model.
-TEST(HydroModel, HalfModelMatchesFullModel) {
+// The half model (plane x = 0) gives every particle the force of the full model, with and
+// without strength elements.
+class HalfModel : public ::testing::TestWithParam<bool> {};
+TEST_P(HalfModel, MatchesFullModel) {
   auto full = make_model({builtin("al6061t6")});
   auto half = make_model({builtin("al6061t6")}, {{0, 0.0, 1}});
-  const std::vector<BodySpec> bodies = {sphere("ball", 0.2, {0, 0, 0}, 0.025, 0)};
+  std::vector<BodySpec> bodies = {sphere("ball", 0.2, {0, 0, 0}, 0.025, 0)};
+  bodies[0].strength = GetParam();
   ParticleSet fs = build_particles(bodies, *full, nullptr);
   ParticleSet hs = build_particles(bodies, *half, nullptr);
   // Perturb the half model, then mirror the perturbation into the full model.
@@ -269,7 +278,12 @@ TEST(HydroModel, HalfModelMatchesFullModel) {
   EXPECT_NEAR(eh.mass, ef.mass, 1e-12 * ef.mass);
   EXPECT_NEAR(eh.entropy, ef.entropy, 1e-12 * ef.entropy);
   for (int d = 0; d < 3; ++d) EXPECT_NEAR(eh.momentum[d], ef.momentum[d], 1e-12 * ef.mass);
+  if (GetParam()) {
+    EXPECT_GT(ef.elastic, 0);
+    EXPECT_NEAR(eh.elastic, ef.elastic, 1e-12 * ef.elastic);
+  }
 }
+INSTANTIATE_TEST_SUITE_P(WithAndWithoutElements, HalfModel, ::testing::Bool());
 
 // Explicit RK2 (Heun) on the model, as TS rk 2a does.
 void rk2_steps(HydroModel& model, ParticleSet& set, int steps, double cfl, double* max_speed) {
