@@ -52,6 +52,7 @@ struct ModelSettings {
   double skin = 0.1;         // Verlet skin as a fraction of the largest reference radius
   // Elements: the tension term's modulus is tension_coefficient * K0 (method.md §3 eq. 3 has 1).
   double tension_coefficient = 1.0;
+  double tangential_viscosity = 0.01;  // coefficient of the corner-centre tangential viscosity (as c0)
   Quadrature quadrature = Quadrature::full;
 };
 

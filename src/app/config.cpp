@@ -326,6 +326,8 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   ms.skin = opt.positive("kessler_skin", 0.1, "", "Verlet skin of the neighbour list, fraction of the largest reference radius");
   ms.tension_coefficient = opt.positive("kessler_tension_coefficient", 1.0, "",
                                         "element tension term modulus as a multiple of the material's K0 (method.md eq. 3: 1)");
+  ms.tangential_viscosity = opt.nonnegative("kessler_tangential_viscosity", ms.pair.viscosity, "",
+                                            "tangential viscosity between corner and body-centre particles of intact elements (default: c0)");
   ms.quadrature = opt.choice("kessler_element_quadrature", "full", {"full", "centroid"},
                              "quadrature of the element deviatoric energy (full 2x2x2 has no hourglass modes)") == "full"
                       ? Quadrature::full

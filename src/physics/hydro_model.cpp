@@ -243,14 +243,36 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   // element's force on it, i.e. its tangential part once per image, and the same stretch force.
   in_element_.assign(n, 0);
   for_each_element(view, X, [&](const std::array<int, 9>& nodes, const ElementResult& r) {
+    bool fixed[9][3];
+    double images[9];
     for (int a = 0; a < 9; ++a) {
       const int k = nodes[a];
-      bool fixed[3];
-      mirrors_.constrained_axes(view.flags[k], fixed);
-      const int images = (fixed[0] ? 2 : 1) * (fixed[1] ? 2 : 1) * (fixed[2] ? 2 : 1);
-      for (int d = 0; d < 3; ++d) force_[3 * k + d] += fixed[d] ? 0.0 : images * r.centre_force[a][d];
-      stretch_force_[k] += images * r.stretch_force[a];
+      mirrors_.constrained_axes(view.flags[k], fixed[a]);
+      images[a] = (fixed[a][0] ? 2 : 1) * (fixed[a][1] ? 2 : 1) * (fixed[a][2] ? 2 : 1);
+      for (int d = 0; d < 3; ++d) force_[3 * k + d] += fixed[a][d] ? 0.0 : images[a] * r.centre_force[a][d];
+      stretch_force_[k] += images[a] * r.stretch_force[a];
       in_element_[k] = 1;
+    }
+    // Tangential viscosity between each corner and the body centre (method.md §6), the pair
+    // viscosity's counterpart for the relative motion the contacts do not damp. A corner on a
+    // plane has this pair in the element's images too, like the elastic forces above.
+    const int b = nodes[8];
+    for (int a = 0; a < 8; ++a) {
+      const int k = nodes[a];
+      Eigen::Vector3d e(xyz_[3 * k] - xyz_[3 * b], xyz_[3 * k + 1] - xyz_[3 * b + 1], xyz_[3 * k + 2] - xyz_[3 * b + 2]);
+      const double r2 = e.squaredNorm();
+      if (!(r2 > 0)) continue;
+      e /= std::sqrt(r2);
+      Eigen::Vector3d w(vel_[3 * k] - vel_[3 * b], vel_[3 * k + 1] - vel_[3 * b + 1], vel_[3 * k + 2] - vel_[3 * b + 2]);
+      w -= w.dot(e) * e;
+      const double nu = settings_.tangential_viscosity * 0.5 * (side_[k].rho_cs_A + side_[b].rho_cs_A);
+      for (int d = 0; d < 3; ++d) {
+        if (!fixed[a][d]) force_[3 * k + d] -= images[a] * nu * w[d];
+        force_[3 * b + d] += nu * w[d];
+      }
+      const double dissipation = nu * w.squaredNorm();
+      dissipation_[k] += images[a] * 0.5 * dissipation;
+      dissipation_[b] += 0.5 * dissipation;
     }
   });
 
