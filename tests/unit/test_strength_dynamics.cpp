@@ -1,0 +1,107 @@
+// Strength elements in motion: an elastic block shaken by random small velocities keeps its
+// total energy, and its hourglass modes stay bounded (method.md §2).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "kessler/hydro_model.hpp"
+#include "kessler/scene.hpp"
+
+namespace kessler {
+namespace {
+
+// Hourglass amplitude of the elements: corner displacements projected on the four hourglass
+// base vectors xi eta, eta zeta, zeta xi, xi eta zeta (orthogonal to every linear field on
+// the reference cube), summed in square over elements and components.
+double hourglass_measure(const ParticleSet& set, const ParticleSet& reference) {
+  std::vector<int> local(set.size() + 1, -1);
+  int max_id = 0;
+  for (std::size_t i = 0; i < set.size(); ++i) max_id = std::max(max_id, set.id[i]);
+  local.assign(max_id + 1, -1);
+  for (std::size_t i = 0; i < set.size(); ++i) local[set.id[i]] = static_cast<int>(i);
+  double sum = 0;
+  for (std::size_t e = 0; e < set.size(); ++e) {
+    if (!(set.flags[e] & flag::has_element)) continue;
+    for (int h = 0; h < 4; ++h)
+      for (int d = 0; d < 3; ++d) {
+        double q = 0;
+        for (int a = 0; a < 8; ++a) {
+          const double xi = (a & 1) ? 1 : -1, eta = (a & 2) ? 1 : -1, zeta = (a & 4) ? 1 : -1;
+          const double base = h == 0 ? xi * eta : h == 1 ? eta * zeta : h == 2 ? zeta * xi : xi * eta * zeta;
+          const int k = local[set.corners[8 * e + a]];
+          q += base * (set.state[k * state::block + state::c + d] - reference.state[k * state::block + state::c + d]);
+        }
+        sum += q * q / 64;
+      }
+  }
+  return sum;
+}
+
+struct ShakeRun {
+  double energy_drift = 0;    // max |E - E0| / E0
+  double hourglass_early = 0; // max hourglass measure over the first quarter
+  double hourglass_late = 0;  // max over the last quarter
+};
+
+ShakeRun shake(Quadrature quadrature, int steps) {
+  std::vector<MaterialModel> mm;
+  mm.emplace_back(builtin_material("al6061t6"));
+  ModelSettings settings;
+  settings.pair.contact_xi = touching_contact_factor();
+  settings.quadrature = quadrature;
+  HydroModel model(std::move(mm), settings, MirrorImages());
+  BodySpec block;
+  block.geometry.name = "block";
+  block.geometry.shape = ShapeKind::box;
+  block.geometry.size = Eigen::Vector3d(0.1, 0.1, 0.1);
+  block.geometry.spacing = 0.025;
+  block.strength = true;
+  ParticleSet set = build_particles({block}, model, nullptr);
+  const ParticleSet reference = set;
+  std::mt19937 gen(3);
+  std::normal_distribution<double> n(0, 1);
+  const double v = 1e-4 * model.materials()[0].material.c0;  // ~0.5 m/s: elastic
+  for (std::size_t i = 0; i < set.size(); ++i)
+    for (int d = 0; d < 3; ++d) set.state[i * state::block + state::p + d] = set.mass[i] * v * n(gen);
+  const ParticleView view = set.view();
+  const double E0 = model.balance(view, set.state.data()).total();
+  std::vector<double> k1(set.state.size()), k2(set.state.size()), stage(set.state.size());
+  ShakeRun run;
+  for (int s = 0; s < steps; ++s) {
+    EXPECT_TRUE(model.rhs(view, set.state.data(), k1.data()));
+    const double dt = 0.3 * model.characteristic_time();
+    for (std::size_t k = 0; k < stage.size(); ++k) stage[k] = set.state[k] + dt * k1[k];
+    EXPECT_TRUE(model.rhs(view, stage.data(), k2.data()));
+    for (std::size_t k = 0; k < stage.size(); ++k) set.state[k] += 0.5 * dt * (k1[k] + k2[k]);
+    if (s % 100 == 0 || s == steps - 1) {
+      const double E = model.balance(view, set.state.data()).total();
+      run.energy_drift = std::max(run.energy_drift, std::abs(E - E0) / E0);
+      const double hg = hourglass_measure(set, reference);
+      if (s < steps / 4) run.hourglass_early = std::max(run.hourglass_early, hg);
+      if (s >= 3 * steps / 4) run.hourglass_late = std::max(run.hourglass_late, hg);
+    }
+  }
+  return run;
+}
+
+TEST(StrengthDynamics, ShakenElasticBlockKeepsEnergyAndBoundedHourglassModes) {
+  const ShakeRun full = shake(Quadrature::full, 20000);
+  std::printf("full quadrature: energy drift %.3e, hourglass measure early %.3e late %.3e (cm^2)\n",
+              full.energy_drift, full.hourglass_early, full.hourglass_late);
+  EXPECT_LT(full.energy_drift, 0.01);
+  EXPECT_GT(full.hourglass_early, 0);
+  // Not growing: the late hourglass amplitude is below the early one.
+  EXPECT_LT(full.hourglass_late, full.hourglass_early);
+  const ShakeRun one = shake(Quadrature::centroid, 20000);
+  std::printf("centroid quadrature: energy drift %.3e, hourglass measure early %.3e late %.3e (cm^2)\n",
+              one.energy_drift, one.hourglass_early, one.hourglass_late);
+  // The measure sees hourglassing: the one-point rule, whose hourglass modes cost no
+  // deviatoric energy, ends with far more of it, and growing.
+  EXPECT_GT(one.hourglass_late, 10 * full.hourglass_late);
+  EXPECT_GT(one.hourglass_late, one.hourglass_early);
+}
+
+}  // namespace
+}  // namespace kessler
