@@ -324,7 +324,8 @@ TEST(HydroModel, BodyInItsReferenceStateStaysAtRest) {
 // Composite bulk modulus (method.md §10): a block confined by mirror planes on all six sides,
 // compressed isotropically by strain eps, relaxes its stretch to equilibrium; the stored
 // energy per volume 1/2 K (dV/V)^2 gives K.
-double confined_energy(const Material& mat, PairCoefficients coef, double a, int cells, double eps) {
+double confined_energy(const Material& mat, PairCoefficients coef, double a, int cells, double eps,
+                       bool strength = false, double tension_coefficient = 1.0) {
   const double L = cells * a;
   std::vector<SymmetryPlane> planes;
   for (int d = 0; d < 3; ++d) {
@@ -341,20 +342,29 @@ double confined_energy(const Material& mat, PairCoefficients coef, double a, int
     }
     return p;
   }(), coef);
-  ParticleSet set = build_particles({box("block", {L, L, L}, {L / 2, L / 2, L / 2}, a, 0)}, *reference, nullptr);
-  auto model = make_model({mat}, planes, coef);
+  BodySpec block = box("block", {L, L, L}, {L / 2, L / 2, L / 2}, a, 0);
+  block.strength = strength;
+  ParticleSet set = build_particles({block}, *reference, nullptr);
+  std::vector<MaterialModel> mm;
+  mm.emplace_back(mat);
+  ModelSettings settings;
+  settings.pair = coef;
+  settings.tension_coefficient = tension_coefficient;
+  auto model = std::make_unique<HydroModel>(std::move(mm), settings, MirrorImages(planes));
   // Flags refer to plane order (lower x, upper x, lower y, ...): same order in both models.
   for (std::size_t i = 0; i < set.size(); ++i)
     for (int d = 0; d < 3; ++d) set.state[i * state::block + d] *= 1 - eps;
-  // Every particle sees the same neighbourhood: one stretch F for all, found where the
-  // generalized force on F vanishes.
+  // The stretches relax to where the generalized force on every F vanishes (positions held by
+  // the confinement): first one common F by bisection, then each particle by a damped Jacobi
+  // iteration (the corners and body centres of elements couple to the tension term unequally).
   std::vector<double> rate(set.state.size());
+  auto evaluate = [&] { model->rhs(set.view(), set.state.data(), rate.data()); };
   auto force_on_stretch = [&](double F) {
     for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + state::stretch] = F;
-    model->rhs(set.view(), set.state.data(), rate.data());
+    evaluate();
     return rate[state::H];
   };
-  double lo = 0.9, hi = 1.0;
+  double lo = 0.9, hi = 1.1;
   EXPECT_GT(force_on_stretch(lo), 0);
   EXPECT_LT(force_on_stretch(hi), 0);
   for (int it = 0; it < 100; ++it) {
@@ -362,15 +372,49 @@ double confined_energy(const Material& mat, PairCoefficients coef, double a, int
     (force_on_stretch(mid) > 0 ? lo : hi) = mid;
   }
   force_on_stretch(0.5 * (lo + hi));
-  // Uniformity: every particle's force on F vanishes at the same F.
-  double worst = 0, scale = 0;
-  for (std::size_t i = 0; i < set.size(); ++i) {
-    worst = std::max(worst, std::abs(rate[i * state::block + state::H]));
-    scale = std::max(scale, 3 * set.h0[i] * set.h0[i] * set.h0[i] * mat.rho0 * mat.c0 * mat.c0 * eps);
+  const double V0 = reference_volume(set.h0[0]);
+  const double K = mat.rho0 * mat.c0 * mat.c0;
+  const double h0 = set.h0[0], A0 = pi * h0 * h0;
+  const double k_contact = coef.contact_stiffness * K * A0 * A0 / V0;  // >= a pair's k
+  // A bound on each particle's stretch stiffness (EOS, its 8 contacts and their neighbours,
+  // up to 24 sub-elements), so that the iteration contracts.
+  const double k_bound = 9 * K * V0 + 16 * k_contact * coef.contact_xi * coef.contact_xi * h0 * h0 +
+                         (strength ? 6 * tension_coefficient * K * V0 : 0.0);
+  const double scale = 3 * V0 * K * std::abs(eps);
+  double worst = 0;
+  for (int it = 0; it < 20000; ++it) {
+    worst = 0;
+    for (std::size_t i = 0; i < set.size(); ++i) worst = std::max(worst, std::abs(rate[i * state::block + state::H]));
+    if (worst < 1e-9 * scale) break;
+    for (std::size_t i = 0; i < set.size(); ++i)
+      set.state[i * state::block + state::stretch] += rate[i * state::block + state::H] / k_bound;
+    evaluate();
   }
-  EXPECT_LT(worst, 1e-6 * scale);
+  EXPECT_LT(worst, 1e-9 * scale);
   const EnergyBalance b = model->balance(set.view(), set.state.data());
   return b.total() / (L * L * L);  // per reference volume
+}
+
+// With elements the tension term carries an isotropic expansion (method.md §10). With the
+// mass-weighted theta of eq. 3 a corner particle enters 24 sub-elements with weight 1/5 and a
+// body centre 6: the two relax to different stretches, and minimising the energy per element
+// (EOS 1/2 A (f_c^2 + f_b^2), tension c A (e - (4 f_c + f_b)/5)^2, A = 9 K V0) gives
+// K c / (1 + 1.36 c): 0.424 K for eq. 3's c = 1 (not the 0.5 K of equal springs), and never
+// more than K / 1.36 = 0.735 K however large c.
+TEST(HydroModel, CompositeBulkModulusWithElements) {
+  const double eps = 2e-4;
+  const Material mat = builtin("al6061t6");
+  const double K = mat.rho0 * mat.c0 * mat.c0;
+  for (double c : {1.0, 10.0}) {
+    const double dv = std::pow(1 + eps, 3) - 1;
+    const double K_tension = 2 * confined_energy(mat, PairCoefficients{}, 0.02, 3, -eps, true, c) / (dv * dv);
+    std::printf("tension coefficient %g: composite bulk modulus in tension K_eff/K = %.4f\n", c, K_tension / K);
+    EXPECT_NEAR(K_tension / K, c / (1 + 1.36 * c), 0.01);
+  }
+  const double dv = 1 - std::pow(1 - eps, 3);
+  const double K_compression = 2 * confined_energy(mat, PairCoefficients{}, 0.02, 3, eps, true) / (dv * dv);
+  std::printf("with elements: composite bulk modulus in compression K_eff/K = %.4f\n", K_compression / K);
+  EXPECT_NEAR(K_compression / K, 1.0, 0.03);
 }
 
 TEST(HydroModel, CompositeBulkModulusInCompression) {

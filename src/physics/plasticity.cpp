@@ -1,0 +1,271 @@
+// Yield models, the report's flow rule, failure and damage, and energy into entropy
+// (method.md §4-§6). See plasticity.hpp for the model statements and the choices made.
+#include "kessler/plasticity.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "kessler/units.hpp"
+
+namespace kessler {
+
+namespace {
+
+[[noreturn]] void bad_material(const Material& m, const char* model, const std::string& why) {
+  throw std::invalid_argument(std::string("yield model '") + model + "' for material '" + m.name +
+                              "': " + why);
+}
+
+bool finite_nonneg(double x) { return std::isfinite(x) && x >= 0.0; }
+
+Eigen::Matrix3d sym(const Eigen::Matrix3d& a) { return 0.5 * (a + a.transpose()); }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Yield models
+
+std::vector<std::string> yield_model_names() { return {"report", "steinberg_guinan", "johnson_cook"}; }
+
+std::unique_ptr<YieldModel> make_yield_model(const std::string& name, const Material& m,
+                                             const YieldOptions& options) {
+  if (name == "report") return std::make_unique<ReportYield>(m, options);
+  if (name == "steinberg_guinan") return std::make_unique<SteinbergGuinanYield>(m, options);
+  if (name == "johnson_cook") return std::make_unique<JohnsonCookYield>(m, options);
+  std::ostringstream msg;
+  msg << "unknown yield model '" << name << "'; known:";
+  for (const auto& n : yield_model_names()) msg << ' ' << n;
+  throw std::invalid_argument(msg.str());
+}
+
+ReportYield::ReportYield(const Material& m, const YieldOptions& o)
+    : Y0_(m.Y0), alpha_(o.report_alpha), beta_(o.report_beta), theta0_(m.theta0) {
+  if (!m.has_strength_data) bad_material(m, name(), "needs Y0 and Tm0 (no strength data; try johnson_cook)");
+  if (!finite_nonneg(m.Y0)) bad_material(m, name(), "Y0 must be >= 0");
+  if (!(std::isfinite(m.Tm0) && m.Tm0 > m.theta0))
+    bad_material(m, name(), "the melt temperature Tm0 must exceed theta0");
+  if (!std::isfinite(alpha_) || !std::isfinite(beta_)) bad_material(m, name(), "alpha and beta must be finite");
+  inv_range_ = 1.0 / (m.Tm0 - m.theta0);
+}
+
+double ReportYield::yield_stress(const YieldState& st) const {
+  // <alpha/J>: J <= 0 (inverted or degenerate) has no strength; J = 0 would give inf * 0.
+  if (!(st.J > 0.0)) return 0.0;
+  const double fJ = std::max(alpha_ / st.J, 0.0);
+  const double fT = std::max(1.0 - beta_ * (st.theta - theta0_) * inv_range_, 0.0);
+  return fJ * fT * Y0_;
+}
+
+SteinbergGuinanYield::SteinbergGuinanYield(const Material& m, const YieldOptions& o)
+    : rho0_(m.rho0), Y0_(m.Y0), Ymax_(m.Ymax), beta_(m.sg_beta), n_(m.sg_n),
+      eps_i_(o.sg_initial_strain), A_(m.sg_A), B_(m.sg_B), Tm0_(m.Tm0), a_(m.melt_a),
+      gamma0_(m.gamma0) {
+  if (!m.has_strength_data) bad_material(m, name(), "no Steinberg-Guinan data (try johnson_cook)");
+  if (!(m.rho0 > 0.0 && std::isfinite(m.rho0))) bad_material(m, name(), "rho0 must be positive");
+  if (!finite_nonneg(Y0_) || !finite_nonneg(Ymax_)) bad_material(m, name(), "Y0 and Ymax must be >= 0");
+  if (!finite_nonneg(beta_) || !finite_nonneg(n_)) bad_material(m, name(), "beta and n must be >= 0");
+  if (!finite_nonneg(eps_i_)) bad_material(m, name(), "the initial strain eps_i must be >= 0");
+  if (!(Tm0_ > 0.0 && std::isfinite(Tm0_))) bad_material(m, name(), "Tm0 must be positive");
+  if (!std::isfinite(A_) || !std::isfinite(B_) || !std::isfinite(a_) || !std::isfinite(gamma0_))
+    bad_material(m, name(), "A, B, melt_a and gamma0 must be finite");
+}
+
+double SteinbergGuinanYield::melt_temperature(double rho) const {
+  const double eta = rho / rho0_;
+  return Tm0_ * std::exp(2.0 * a_ * (1.0 - 1.0 / eta)) * std::pow(eta, 2.0 * (gamma0_ - a_ - 1.0 / 3.0));
+}
+
+double SteinbergGuinanYield::shear_modulus_ratio(double rho, double P, double theta) const {
+  const double eta = rho / rho0_;
+  return 1.0 + A_ * P / std::cbrt(eta) - B_ * (theta - 300.0);  // 300 K: the fit's reference
+}
+
+double SteinbergGuinanYield::yield_stress(const YieldState& st) const {
+  if (!(st.rho > 0.0 && std::isfinite(st.rho)))
+    throw std::domain_error("Steinberg-Guinan yield: density must be positive and finite");
+  if (st.theta >= melt_temperature(st.rho)) return 0.0;
+  const double strain = std::max(st.effective_plastic_strain + eps_i_, 0.0);
+  const double hardening = std::min(Y0_ * std::pow(1.0 + beta_ * strain, n_), Ymax_);
+  return hardening * std::max(shear_modulus_ratio(st.rho, st.P, st.theta), 0.0);
+}
+
+JohnsonCookYield::JohnsonCookYield(const Material& m, const YieldOptions&)
+    : A_(m.jc_A), B_(m.jc_B), n_(m.jc_n), C_(m.jc_C), m_(m.jc_m), Tmelt_(m.jc_Tmelt) {
+  if (!m.has_johnson_cook) bad_material(m, name(), "no Johnson-Cook data");
+  if (!finite_nonneg(A_) || !finite_nonneg(B_) || !finite_nonneg(n_) || !finite_nonneg(C_))
+    bad_material(m, name(), "A, B, n and C must be >= 0");
+  if (!(m_ > 0.0 && std::isfinite(m_))) bad_material(m, name(), "m must be positive");
+  if (!(Tmelt_ > room_temperature && std::isfinite(Tmelt_)))
+    bad_material(m, name(), "Tmelt must exceed 298 K");
+  if (!(m.jc_epsdot0 > 0.0 && std::isfinite(m.jc_epsdot0)))
+    bad_material(m, name(), "epsdot0 must be positive");
+  inv_epsdot0_ = 1.0 / m.jc_epsdot0;
+}
+
+double JohnsonCookYield::yield_stress(const YieldState& st) const {
+  const double eps = std::max(st.effective_plastic_strain, 0.0);
+  const double strain = A_ + B_ * std::pow(eps, n_);
+  // Rates below epsdot0 (and a NaN rate) take the quasi-static value: the log would go negative.
+  const double ratio = st.effective_plastic_strain_rate * inv_epsdot0_;
+  const double rate = 1.0 + C_ * (ratio > 1.0 ? std::log(ratio) : 0.0);
+  const double Tstar =
+      std::clamp((st.theta - room_temperature) / (Tmelt_ - room_temperature), 0.0, 1.0);
+  const double thermal = 1.0 - std::pow(Tstar, m_);
+  return strain * rate * thermal;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Flow rule
+
+double effective_shear_stress(const Eigen::Matrix3d& S) { return std::sqrt(0.5 * S.squaredNorm()); }
+
+PlasticFlowIncrement plastic_flow_increment(const Eigen::Matrix3d& deviatoric_stress,
+                                            const Eigen::Matrix3d& plastic_strain, double mu, double d,
+                                            double Y) {
+  PlasticFlowIncrement out;
+  const Eigen::Matrix3d S = sym(deviatoric_stress);
+  out.tau = effective_shear_stress(S);
+  // Written so that NaN inputs give no flow rather than a NaN plastic strain.
+  if (!(out.tau > Y) || !(mu > 0.0) || !(d < 1.0)) return out;
+
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d Cp = I + 2.0 * sym(plastic_strain);
+  const Eigen::Matrix3d A = S * Cp + Cp * S;
+  const Eigen::Matrix3d Ad = A - (A.trace() / 3.0) * I;
+  const Eigen::Matrix3d W = Cp * Ad + Ad * Cp;
+  const double norm_W = std::sqrt(0.5 * W.squaredNorm());
+  // |W| <= 4 |S| |Cp|^2: below 1e-13 of that bound W is cancellation noise, not a direction.
+  const double scale = 4.0 * S.norm() * Cp.squaredNorm();
+  if (!(norm_W > 1e-13 * scale)) return out;
+
+  const double dlambda = (out.tau - Y) / (2.0 * mu * (1.0 - d) * norm_W);
+  out.plastic_strain_increment = dlambda * W;
+  out.effective_plastic_strain_increment = std::sqrt(0.5 * out.plastic_strain_increment.squaredNorm());
+  out.yielded = true;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Failure and damage
+
+void check_failure_parameters(const FailureParameters& p) {
+  auto bad = [](const std::string& why) { throw std::invalid_argument("failure parameters: " + why); };
+  // NaN fails the comparisons below, so it is caught with the negatives.
+  if (!(p.spall_pressure >= 0.0)) bad("spall_pressure must be >= 0 (or +inf: off)");
+  if (!(p.failure_shear_stress >= 0.0)) bad("failure_shear_stress must be >= 0 (or +inf: off)");
+  if (!(p.max_deviatoric_eigenvalue >= 0.0)) bad("max_deviatoric_eigenvalue must be >= 0 (or +inf: off)");
+  if (!(p.failure_plastic_strain >= 0.0)) bad("failure_plastic_strain must be >= 0 (or +inf: off)");
+  if (!(p.failure_jacobian < 1.0)) bad("failure_jacobian must be < 1 (or -inf: off)");
+  if (!(p.omega > 0.0 && p.omega <= 1.0)) bad("omega must be in (0, 1]");
+}
+
+FailureParameters default_failure_parameters(const Material& m) {
+  // The report's aluminium: spall 1.2 GPa for al6061t6, carried over as a fraction of K0.
+  static const double spall_per_bulk_modulus =
+      1.2 * units::pressure_from_GPa / builtin_material("al6061t6").reference_bulk_modulus();
+  FailureParameters p;
+  p.spall_pressure = spall_per_bulk_modulus * m.reference_bulk_modulus();
+  if (m.has_strength_data)
+    p.failure_shear_stress = m.Ymax;
+  else if (m.has_johnson_cook)
+    p.failure_shear_stress = m.jc_A + m.jc_B;  // JC flow stress at eps_p = 1, 298 K, epsdot0
+  p.max_deviatoric_eigenvalue = p.failure_shear_stress;
+  return p;
+}
+
+FailureParameters report_aluminium_failure_parameters() {
+  FailureParameters p = default_failure_parameters(builtin_material("al6061t6"));
+  p.spall_pressure = 1.2 * units::pressure_from_GPa;  // the report's value itself, not via K0
+  p.failure_plastic_strain = 3.0;
+  p.omega = 0.1;
+  return p;
+}
+
+unsigned failure_modes(const FailureParameters& p, const FailureState& st) {
+  unsigned modes = failure_none;
+  const Eigen::Matrix3d S = sym(st.deviatoric_stress);
+  if (st.P < -p.spall_pressure) modes |= failure_spall;
+  if (effective_shear_stress(S) > p.failure_shear_stress) modes |= failure_shear;
+  if (p.max_deviatoric_eigenvalue < std::numeric_limits<double>::infinity()) {
+    // Closed-form eigenvalues (ascending); the largest is accurate to ~eps |S|.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(S, Eigen::EigenvaluesOnly);
+    if (es.eigenvalues()(2) > p.max_deviatoric_eigenvalue) modes |= failure_deviatoric_eigenvalue;
+  }
+  if (st.effective_plastic_strain > p.failure_plastic_strain) modes |= failure_plastic_strain;
+  if (st.J <= p.failure_jacobian) modes |= failure_inversion;
+  return modes;
+}
+
+void advance_damage(double& d, double& D, double omega) {
+  auto grow = [omega](double x) {
+    const double y = x + omega;
+    // Snap the last ulps: ten additions of 0.1 give 0.9999999999999999.
+    return y >= 1.0 - 1e-12 ? 1.0 : y;
+  };
+  if (!(omega > 0.0)) return;
+  d = grow(d);
+  D = grow(D);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Energy into entropy
+
+double entropy_for_energy(const Eos& eos, double rho, double s_old, double added) {
+  if (!(added >= 0.0) || !std::isfinite(added))
+    throw std::invalid_argument("entropy_for_energy: the added energy must be finite and >= 0");
+  if (!std::isfinite(s_old)) throw std::invalid_argument("entropy_for_energy: entropy must be finite");
+  if (added == 0.0) return s_old;
+
+  ThermoState st = eos.evaluate(rho, s_old);
+  const double target = st.e + added;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double eps = std::numeric_limits<double>::epsilon();
+  double lo = s_old, hi = inf;  // u(lo) < target <= u(hi): u increases with s (theta > 0)
+  double s = s_old;
+  double best_s = s_old, best_f = added;
+
+  for (int it = 0; it < 200; ++it) {
+    const double f = st.e - target;
+    if (std::abs(f) < best_f) {
+      best_f = std::abs(f);
+      best_s = s;
+    }
+    if (f == 0.0) break;
+    if (f < 0.0) lo = std::max(lo, s);
+    else hi = std::min(hi, s);
+
+    // Newton in x = exp(s/cv): with u = a + b x, du/ds = b x / cv = theta, so the root is at
+    // x_new / x = 1 + (target - u) / (cv theta). For small steps it is Newton's ds = -f/theta.
+    double s_new = std::numeric_limits<double>::quiet_NaN();
+    if (st.theta > 0.0) {
+      const double r = -f / (st.cv * st.theta);
+      s_new = (st.cv > 0.0 && r > -1.0) ? s + st.cv * std::log1p(r) : s - f / st.theta;
+    }
+    if (s_new == s) break;  // the step is below the resolution of s: converged
+    if (!(s_new > lo && s_new < hi)) {
+      // Off the bracket (or no usable slope): bisect, or extend upward while hi is unknown.
+      if (hi < inf) {
+        s_new = lo + 0.5 * (hi - lo);
+        if (!(s_new > lo && s_new < hi)) break;  // lo and hi adjacent doubles
+      } else {
+        const double scale = st.cv > 0.0 ? st.cv : std::max(std::abs(lo), 1.0);
+        s_new = lo + std::max(2.0 * (lo - s_old), scale);
+      }
+    }
+    const double step = s_new - s;
+    s = s_new;
+    st = eos.evaluate(rho, s);
+    if (std::abs(step) <= 4.0 * eps * std::max(std::abs(s), st.cv)) {
+      if (std::abs(st.e - target) < best_f) best_s = s;
+      break;
+    }
+  }
+  return best_s;
+}
+
+}  // namespace kessler
