@@ -166,7 +166,7 @@ FailureParameters report_aluminium_failure_parameters();
 // Stated defaults for any material (documented choices; override per run):
 // - spall_pressure = K0 * (1.2 GPa / K0 of al6061t6) = 0.01617 K0, K0 = Material::
 //   reference_bulk_modulus(): the report's aluminium ratio carried over, exactly 1.2 GPa for
-//   al6061t6 (1.28 GPa al2024t4, 2.2 GPa copper, 2.7 GPa 4340 steel, 3.1 GPa tantalum, 5.1 GPa
+//   al6061t6 (1.28 GPa al2024t4, 2.2 GPa copper, 2.6 GPa 4340 steel, 3.1 GPa tantalum, 5.1 GPa
 //   tungsten, 2.0 GPa DU-0.75Ti: the right order of measured spall strengths, no more);
 // - failure_shear_stress = Ymax (the report's "maximum yield stress") when has_strength_data,
 //   else the Johnson-Cook flow stress at eps_p = 1, room temperature and reference rate (A + B),
@@ -175,7 +175,7 @@ FailureParameters report_aluminium_failure_parameters();
 //   lies between tau/sqrt(3) (uniaxial compression, s1 = tau/sqrt(3)) and 2 tau/sqrt(3)
 //   (uniaxial tension), and s1 = tau in pure shear. With s1_max = tau_f the two criteria agree
 //   in pure shear, (3) never acts first in compression, and in uniaxial tension it fails the
-//   element at tau = (sqrt(3)/2) tau_f: the tensile weakening the report's criterion (3) adds;
+//   element at tau = (sqrt(3)/2) tau_f: a tensile weakening, which is what (3) can add to (2);
 // - failure_plastic_strain 3.0 and omega 0.1 (the report); failure_jacobian 0 (kessler's addition).
 FailureParameters default_failure_parameters(const Material& m);
 
@@ -216,7 +216,9 @@ inline bool eroded(double d, double D) { return d >= 1.0 && D >= 1.0; }
 // The specific entropy s with u(rho, s) = u(rho, s_old) + added_specific_energy, to round-off.
 // Newton on u(s) with du/ds = theta, taken in the variable exp(s/cv) (in which u is affine for
 // both built-in EOS, so one step is exact up to round-off and large increments cost nothing
-// extra), with a bracket [s_lo, s_hi] of the root and bisection when a step leaves it.
+// extra); plain Newton in s when a step fails to halve the residual (u far from exponential:
+// u is convex in s, so that step crosses the root from below and converges from above), and
+// a bracket [s_lo, s_hi] of the root with bisection when a step leaves it.
 // added_specific_energy must be >= 0 and finite (entropy never decreases; clamp round-off
 // negatives at the caller); throws std::invalid_argument otherwise, and the EOS's
 // std::domain_error when rho is outside its range. Returns s_old exactly for added = 0.

@@ -228,6 +228,7 @@ double entropy_for_energy(const Eos& eos, double rho, double s_old, double added
   double lo = s_old, hi = inf;  // u(lo) < target <= u(hi): u increases with s (theta > 0)
   double s = s_old;
   double best_s = s_old, best_f = added;
+  double prev_abs_f = inf;
 
   for (int it = 0; it < 200; ++it) {
     const double f = st.e - target;
@@ -241,11 +242,16 @@ double entropy_for_energy(const Eos& eos, double rho, double s_old, double added
 
     // Newton in x = exp(s/cv): with u = a + b x, du/ds = b x / cv = theta, so the root is at
     // x_new / x = 1 + (target - u) / (cv theta). For small steps it is Newton's ds = -f/theta.
+    // When u is far from exponential in s (the last step did not halve |f|), plain Newton in s:
+    // u is convex in s (d theta/ds = theta/cv > 0), so from below it crosses the root at once
+    // and from above it converges monotonically.
     double s_new = std::numeric_limits<double>::quiet_NaN();
     if (st.theta > 0.0) {
       const double r = -f / (st.cv * st.theta);
-      s_new = (st.cv > 0.0 && r > -1.0) ? s + st.cv * std::log1p(r) : s - f / st.theta;
+      const bool stalled = std::abs(f) > 0.5 * prev_abs_f;
+      s_new = (!stalled && st.cv > 0.0 && r > -1.0) ? s + st.cv * std::log1p(r) : s - f / st.theta;
     }
+    prev_abs_f = std::abs(f);
     if (s_new == s) break;  // the step is below the resolution of s: converged
     if (!(s_new > lo && s_new < hi)) {
       // Off the bracket (or no usable slope): bisect, or extend upward while hi is unknown.
