@@ -67,6 +67,9 @@ struct AppCtx {
   // Energy bookkeeping (internal units)
   EnergyBalance initial;
   double removed_energy = 0;   // taken out by rezoning
+  double plastic_work = 0;     // moved into entropy by plastic flow
+  double damage_energy = 0;    // released by damage growth
+  long eroded_elements = 0;
   double last_total = 0;
   double max_energy_error = 0;
   double last_entropy = 0;

@@ -10,6 +10,7 @@
 #include "kessler/material.hpp"
 #include "kessler/neighbour_search.hpp"
 #include "kessler/pair_forces.hpp"
+#include "kessler/plasticity.hpp"
 #include "kessler/particle_state.hpp"
 #include "kessler/symmetry.hpp"
 
@@ -22,6 +23,9 @@ struct MaterialModel {
   double bulk_modulus = 0;   // K0, Mbar
   double modulus_exponent = 0;
   double shear_modulus = 0;  // mu of the element deviatoric term (G0), Mbar
+  // Strength beyond elasticity (set for materials of bodies with elements).
+  std::shared_ptr<const YieldModel> yield;
+  FailureParameters failure;
   explicit MaterialModel(const Material& m);
 };
 
@@ -54,6 +58,17 @@ struct ModelSettings {
   double tension_coefficient = 1.0;
   double tangential_viscosity = 0.01;  // coefficient of the corner-centre tangential viscosity (as c0)
   Quadrature quadrature = Quadrature::full;
+  // Yield when sqrt(3) tau > Y (von Mises, the convention of the tabulated yield data), or the
+  // report's tau > Y.
+  bool von_mises_yield = true;
+};
+
+// What one pass of the once-per-step element updates did.
+struct ElementUpdate {
+  double plastic_work = 0;   // energy moved from elastic to entropy by plastic flow
+  double damage_energy = 0;  // released by damage growth
+  std::size_t yielded = 0, damaging = 0, eroded = 0;
+  bool changed() const { return yielded + damaging > 0; }
 };
 
 class HydroModel {
@@ -69,6 +84,12 @@ class HydroModel {
   std::size_t characteristic_particle() const { return characteristic_particle_; }
 
   EnergyBalance balance(const ParticleView& view, const double* X);
+
+  // The once-per-step updates of the element variables (method.md §4, §5): plastic flow, failure
+  // and damage growth, at fixed positions; the stored element energy they release goes into the
+  // entropy of the element's particles (by mass), so the total energy is unchanged to round-off.
+  // dt: the step just taken (for rate-dependent yield).
+  ElementUpdate update_elements(const ParticleView& view, double* X, double dt);
   // Per-particle thermodynamic output of the last evaluation (local particles).
   struct Thermo {
     std::vector<double> density, pressure, temperature, specific_energy, sound_speed;
@@ -101,6 +122,15 @@ class HydroModel {
   void flag_trouble(std::size_t i, const char* criterion, double value);
   template <class Visit>
   void for_each_pair(Visit&& visit) const;
+  // The inputs of one element's response, gathered from the state.
+  struct ElementInputs {
+    std::array<int, 9> nodes;
+    std::array<Eigen::Vector3d, 9> x;
+    std::array<double, 9> stretch, mass;
+    ElementInternal internal;
+  };
+  bool gather_element(const ParticleView& view, const double* X, std::size_t e, ElementInputs& in) const;
+  ElementResult respond(const ParticleView& view, std::size_t e, const ElementInputs& in);
   template <class Visit>
   void for_each_element(const ParticleView& view, const double* X, Visit&& visit);
   const ElementReference& element_reference(double h0);
@@ -120,6 +150,7 @@ class HydroModel {
   std::vector<double> reach_;
   // Accumulators of the pair loop (real particles).
   std::vector<char> in_element_;
+  std::vector<double> released_energy_;
   std::vector<double> force_, stretch_force_, dissipation_, heat_, contact_energy_, stiffness_,
       relative_speed_;
   Thermo thermo_;

@@ -415,6 +415,45 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     cfg.bodies.push_back(spec);
   }
 
+  // Strength beyond elasticity, per material of the bodies with elements (method.md §4, §5).
+  YieldOptions yield_options;
+  yield_options.report_alpha = opt.nonnegative("kessler_yield_alpha", 1.0, "", "alpha of the report's yield model Y = <alpha/J><1 - beta (T-T0)/(Tm-T0)> Y0");
+  yield_options.report_beta = opt.nonnegative("kessler_yield_beta", 1.0, "", "beta of the report's yield model");
+  ms.von_mises_yield = opt.choice("kessler_yield_measure", "von_mises", {"von_mises", "report"},
+                                  "yield when sqrt(3) tau > Y (von Mises, as the yield data are fitted) or the report's tau > Y") ==
+                       "von_mises";
+  std::vector<std::shared_ptr<const YieldModel>> yields(materials.size());
+  std::vector<FailureParameters> failures(materials.size());
+  for (const auto& spec : cfg.bodies) {
+    if (!spec.strength || yields[spec.material]) continue;
+    const Material& m = materials[spec.material];
+    const std::string pre = "material_" + m.name + "_";
+    const std::string model = opt.choice(pre + "yield_model", m.has_strength_data ? "report" : "johnson_cook",
+                                         yield_model_names(), "yield model of the material");
+    try {
+      yields[spec.material] = make_yield_model(model, m, yield_options);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("-" + pre + "yield_model " + model + ": " + e.what());
+    }
+    FailureParameters f = default_failure_parameters(m);
+    auto stress = [&](const char* name, double def, const char* help) {
+      const double v = opt.nonnegative(pre + name, std::isfinite(def) ? def * units::pressure_to_GPa : 1e30, "GPa", help);
+      return v >= 1e30 ? FailureParameters::off : v * units::pressure_from_GPa;
+    };
+    f.spall_pressure = stress("spall_pressure", f.spall_pressure, "failure when the pressure is below minus this");
+    f.failure_shear_stress = stress("failure_shear_stress", f.failure_shear_stress, "failure when tau exceeds this");
+    f.max_deviatoric_eigenvalue = stress("failure_eigenvalue", f.max_deviatoric_eigenvalue,
+                                         "failure when the largest deviatoric stress eigenvalue exceeds this");
+    f.failure_plastic_strain = opt.nonnegative(pre + "failure_strain", f.failure_plastic_strain, "", "failure when the effective plastic strain exceeds this");
+    f.omega = opt.positive(pre + "damage_omega", f.omega, "", "damage growth per step after failure");
+    try {
+      check_failure_parameters(f);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("material '" + m.name + "': " + e.what());
+    }
+    failures[spec.material] = f;
+  }
+
   // Every kessler-looking option must have been read: a misspelt name is an error, not a default.
   std::vector<std::string> prefixes = {"kessler_", "scene_", "material_"};
   for (const auto& b : cfg.body_names) prefixes.push_back(b + "_");
@@ -423,12 +462,14 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   check_time_stepper_options(comm, opt, ts_type);
 
   std::vector<MaterialModel> models;
-  for (const auto& m : materials) {
+  for (std::size_t k = 0; k < materials.size(); ++k) {
     try {
-      models.emplace_back(m);
+      models.emplace_back(materials[k]);
     } catch (const std::exception& e) {
-      throw InputError("material '" + m.name + "': " + e.what());
+      throw InputError("material '" + materials[k].name + "': " + e.what());
     }
+    models.back().yield = yields[k];
+    models.back().failure = failures[k];
   }
   try {
     ctx->model = std::make_unique<HydroModel>(std::move(models), ms, MirrorImages(planes));

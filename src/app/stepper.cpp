@@ -79,6 +79,20 @@ PetscErrorCode PostStep(TS ts) {
     PetscCall(StopRun(ctx, ts, ctx->trouble_message));
     PetscFunctionReturn(0);
   }
+  {
+    // Plastic flow, failure and damage once per step, at fixed positions; the released energy
+    // goes into entropy. Changing the state invalidates a first-same-as-last stage.
+    Vec U;
+    PetscScalar* u;
+    PetscCall(TSGetSolution(ts, &U));
+    PetscCall(VecGetArray(U, &u));
+    const ElementUpdate up = ctx->model->update_elements(ctx->view, u, dt);
+    PetscCall(VecRestoreArray(U, &u));
+    ctx->plastic_work += up.plastic_work;
+    ctx->damage_energy += up.damage_energy;
+    ctx->eroded_elements += static_cast<long>(up.eroded);
+    if (up.changed()) PetscCall(TSRestartStep(ts));
+  }
   // The next step follows from the stage evaluations of this one (no extra RHS pass).
   const double stable = ctx->config.cfl * ctx->stage_min_time;
   ctx->next_dt = ctx->config.dt_fixed > 0 ? ctx->config.dt_fixed : stable;
@@ -195,7 +209,7 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
       ctx->comm, cfg.output_dir + "/" + kHistoryFileName,
       std::vector<std::string>{"time_us", "step", "dt_us", "particles", "kinetic_J", "internal_J", "contact_J",
                                "elastic_J", "total_J", "removed_J", "energy_error_J", "px", "py", "pz", "entropy_J_per_K",
-                               "mass_g", "elements"});
+                               "mass_g", "elements", "plastic_work_J", "damage_J", "eroded"});
   ctx->timers.start = ctx->timers.last_progress = std::chrono::steady_clock::now();
 
   PetscCall(HoldConstantFields(ctx));

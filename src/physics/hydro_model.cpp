@@ -164,44 +164,43 @@ const ElementReference& HydroModel::element_reference(double h0) {
   return element_refs_.back().second;
 }
 
+bool HydroModel::gather_element(const ParticleView& view, const double* X, std::size_t e, ElementInputs& in) const {
+  if (!view.corners || !(view.flags[e] & flag::has_element)) return false;
+  const double* s = X + e * state::block;
+  in.internal.d = s[state::deviatoric_damage];
+  in.internal.D = s[state::normal_damage];
+  if (in.internal.d >= 1 && in.internal.D >= 1) return false;  // eroded
+  for (int a = 0; a < 8; ++a) {
+    const int id = view.corners[8 * e + a];
+    if (id < 0 || static_cast<std::size_t>(id) >= local_of_id_.size() || local_of_id_[id] < 0) return false;
+    in.nodes[a] = local_of_id_[id];
+  }
+  in.nodes[8] = static_cast<int>(e);
+  for (int a = 0; a < 9; ++a) {
+    const double* q = X + static_cast<std::size_t>(in.nodes[a]) * state::block;
+    in.x[a] = Eigen::Vector3d(q[state::c], q[state::c + 1], q[state::c + 2]);
+    in.stretch[a] = q[state::stretch];
+    in.mass[a] = view.mass[in.nodes[a]];
+  }
+  const double* ep = s + state::plastic_strain;
+  in.internal.plastic_strain << ep[0], ep[5], ep[4], ep[5], ep[1], ep[3], ep[4], ep[3], ep[2];
+  return true;
+}
+
+ElementResult HydroModel::respond(const ParticleView& view, std::size_t e, const ElementInputs& in) {
+  const MaterialModel& mm = materials_[view.material[e]];
+  return element_response(element_reference(view.h0[e]), in.x, in.stretch, in.mass, in.internal, mm.shear_modulus,
+                          settings_.tension_coefficient * mm.bulk_modulus, settings_.quadrature);
+}
+
 // Every intact element of the particles here: visit(nodes, result) with the 9 local indices
 // (corners 0..7, body centre 8). An element acts while d or D is below 1 and all its particles
 // exist (a deleted corner removes the element).
 template <class Visit>
 void HydroModel::for_each_element(const ParticleView& view, const double* X, Visit&& visit) {
-  if (!view.corners) return;
-  std::array<Eigen::Vector3d, 9> x;
-  std::array<double, 9> stretch, mass;
-  std::array<int, 9> nodes;
-  ElementInternal internal;
-  for (std::size_t e = 0; e < view.n; ++e) {
-    if (!(view.flags[e] & flag::has_element)) continue;
-    const double* s = X + e * state::block;
-    internal.d = s[state::deviatoric_damage];
-    internal.D = s[state::normal_damage];
-    if (internal.d >= 1 && internal.D >= 1) continue;  // eroded
-    bool complete = true;
-    for (int a = 0; a < 8 && complete; ++a) {
-      const int id = view.corners[8 * e + a];
-      complete = id >= 0 && static_cast<std::size_t>(id) < local_of_id_.size() && local_of_id_[id] >= 0;
-      if (complete) nodes[a] = local_of_id_[id];
-    }
-    if (!complete) continue;
-    nodes[8] = static_cast<int>(e);
-    for (int a = 0; a < 9; ++a) {
-      const double* q = X + static_cast<std::size_t>(nodes[a]) * state::block;
-      x[a] = Eigen::Vector3d(q[state::c], q[state::c + 1], q[state::c + 2]);
-      stretch[a] = q[state::stretch];
-      mass[a] = view.mass[nodes[a]];
-    }
-    const double* ep = s + state::plastic_strain;
-    internal.plastic_strain << ep[0], ep[5], ep[4], ep[5], ep[1], ep[3], ep[4], ep[3], ep[2];
-    const MaterialModel& mm = materials_[view.material[e]];
-    const ElementResult r = element_response(element_reference(view.h0[e]), x, stretch, mass, internal,
-                                             mm.shear_modulus, settings_.tension_coefficient * mm.bulk_modulus,
-                                             settings_.quadrature);
-    visit(nodes, r);
-  }
+  ElementInputs in;
+  for (std::size_t e = 0; e < view.n; ++e)
+    if (gather_element(view, X, e, in)) visit(in.nodes, respond(view, e, in));
 }
 
 bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {

@@ -103,5 +103,75 @@ TEST(StrengthDynamics, ShakenElasticBlockKeepsEnergyAndBoundedHourglassModes) {
   EXPECT_GT(one.hourglass_late, one.hourglass_early);
 }
 
+// The once-per-step updates move stored element energy into entropy without changing the
+// total: plastic flow of a sheared block, then damage growth to erosion.
+TEST(StrengthDynamics, PlasticFlowAndDamageKeepTotalEnergy) {
+  Material al = builtin_material("al6061t6");
+  al.Y0 = 0.05 * al.Y0;  // weak, so that a 2 % shear yields
+  std::vector<MaterialModel> mm;
+  mm.emplace_back(al);
+  mm[0].yield = make_yield_model("report", al);
+  mm[0].failure = default_failure_parameters(al);
+  for (bool planes : {false, true}) {
+    SCOPED_TRACE(planes ? "half model" : "full model");
+    ModelSettings settings;
+    settings.pair.contact_xi = touching_contact_factor();
+    std::vector<MaterialModel> copy = mm;
+    HydroModel model(std::move(copy), settings,
+                     planes ? MirrorImages({{0, 0.0, 1}}) : MirrorImages());
+    BodySpec block;
+    block.geometry.name = "block";
+    block.geometry.shape = ShapeKind::box;
+    block.geometry.size = Eigen::Vector3d(0.1, 0.1, 0.1);
+    block.geometry.spacing = 0.025;
+    block.strength = true;
+    ParticleSet set = build_particles({block}, model, nullptr);
+    for (std::size_t i = 0; i < set.size(); ++i) {  // pure shear: x stretched, y squeezed
+      set.state[i * state::block + 0] *= 1.02;
+      set.state[i * state::block + 1] /= 1.02;
+    }
+    const ParticleView view = set.view();
+    const EnergyBalance b0 = model.balance(view, set.state.data());
+    ASSERT_GT(b0.elastic, 0);
+    const ElementUpdate u = model.update_elements(view, set.state.data(), 1e-4);
+    const EnergyBalance b1 = model.balance(view, set.state.data());
+    EXPECT_GT(u.yielded, 0u);
+    EXPECT_GT(u.plastic_work, 0.1 * b0.elastic);
+    EXPECT_LT(b1.elastic, b0.elastic);
+    EXPECT_NEAR(b1.total(), b0.total(), 1e-12 * b0.total());
+    // dS = integral of dW / theta from 300 K up: a little below dW / 300 K as the particles warm.
+    EXPECT_LE(b1.entropy - b0.entropy, u.plastic_work / 300.0);
+    EXPECT_GT(b1.entropy - b0.entropy, 0.9 * u.plastic_work / 300.0);
+    double eps_max = 0;
+    for (std::size_t i = 0; i < set.size(); ++i)
+      eps_max = std::max(eps_max, set.state[i * state::block + state::effective_plastic_strain]);
+    EXPECT_GT(eps_max, 0);
+  }
+  // Damage: fail every element at once (failure strain 0 is exceeded by any flow), ten steps of
+  // omega = 0.1 erode them all; the energy they held goes to entropy.
+  mm[0].failure.failure_plastic_strain = 0;
+  ModelSettings settings;
+  settings.pair.contact_xi = touching_contact_factor();
+  HydroModel model(std::move(mm), settings, MirrorImages());
+  BodySpec block;
+  block.geometry.name = "block";
+  block.geometry.shape = ShapeKind::box;
+  block.geometry.size = Eigen::Vector3d(0.1, 0.1, 0.1);
+  block.geometry.spacing = 0.025;
+  block.strength = true;
+  ParticleSet set = build_particles({block}, model, nullptr);
+  for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= 1.02;
+  const ParticleView view = set.view();
+  const EnergyBalance b0 = model.balance(view, set.state.data());
+  std::size_t eroded = 0;
+  for (int step = 0; step < 11; ++step) eroded += model.update_elements(view, set.state.data(), 1e-4).eroded;
+  const EnergyBalance b1 = model.balance(view, set.state.data());
+  EXPECT_EQ(b1.elements, 0u);
+  EXPECT_EQ(eroded, b0.elements);
+  EXPECT_EQ(b1.elastic, 0);
+  EXPECT_NEAR(b1.total(), b0.total(), 1e-12 * b0.total());
+  EXPECT_GT(b1.entropy, b0.entropy);
+}
+
 }  // namespace
 }  // namespace kessler

@@ -1,0 +1,140 @@
+// The once-per-step element updates (method.md §4-§6): plastic flow by the report's rule,
+// failure and damage growth, and the released stored energy into particle entropy.
+#include <algorithm>
+#include <cmath>
+
+#include "kessler/hydro_model.hpp"
+
+namespace kessler {
+
+ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, double dt) {
+  ElementUpdate out;
+  if (!view.corners) return out;
+  prepare(view, X);  // thermo (pressure, temperature) and the id map
+  std::vector<double>& received = released_energy_;  // per particle, added to its entropy at the end
+  received.assign(view.n, 0.0);
+  ElementInputs in;
+  for (std::size_t e = 0; e < view.n; ++e) {
+    if (!gather_element(view, X, e, in)) continue;
+    const MaterialModel& mm = materials_[view.material[e]];
+    if (!mm.yield) continue;
+    double* s = X + e * state::block;
+    const ElementResult before = respond(view, e, in);
+    const double W0 = before.deviatoric_energy + before.tension_energy;
+
+    // Mass-weighted state of the element for yield and failure.
+    double msum = 0, rho = 0, P = 0, theta = 0;
+    for (int a = 0; a < 9; ++a) {
+      const int k = in.nodes[a];
+      msum += in.mass[a];
+      rho += in.mass[a] * thermo_.density[k];
+      P += in.mass[a] * thermo_.pressure[k];
+      theta += in.mass[a] * thermo_.temperature[k];
+    }
+    rho /= msum;
+    P /= msum;
+    theta /= msum;
+    YieldState ys;
+    ys.J = before.J;
+    ys.rho = rho;
+    ys.P = P;
+    ys.theta = theta;
+    const double eps_p = s[state::effective_plastic_strain];
+    const double strain_scale = settings_.von_mises_yield ? von_mises_strain_per_eps_p : 1.0;
+    const double stress_scale = settings_.von_mises_yield ? von_mises_stress_per_tau : 1.0;
+    ys.effective_plastic_strain = strain_scale * eps_p;
+
+    ElementInternal next = in.internal;
+    const bool damaged = in.internal.d > 0 || in.internal.D > 0;
+    if (!damaged) {
+      // Rate-dependent yield: the rate of this step's own increment, by one fixed-point pass.
+      double Y = mm.yield->yield_stress(ys) / stress_scale;
+      PlasticFlowIncrement flow = plastic_flow_increment(before.deviatoric_stress, in.internal.plastic_strain,
+                                                         mm.shear_modulus, in.internal.d, Y);
+      if (flow.yielded && dt > 0) {
+        ys.effective_plastic_strain_rate = strain_scale * flow.effective_plastic_strain_increment / dt;
+        Y = mm.yield->yield_stress(ys) / stress_scale;
+        flow = plastic_flow_increment(before.deviatoric_stress, in.internal.plastic_strain, mm.shear_modulus,
+                                      in.internal.d, Y);
+      }
+      if (flow.yielded) {
+        next.plastic_strain += flow.plastic_strain_increment;
+        s[state::effective_plastic_strain] = eps_p + flow.effective_plastic_strain_increment;
+      }
+    }
+    FailureState fs;
+    fs.P = P;
+    fs.deviatoric_stress = before.deviatoric_stress;
+    fs.effective_plastic_strain = s[state::effective_plastic_strain];
+    fs.J = before.J;
+    if (damaged || fails(mm.failure, fs)) {
+      advance_damage(next.d, next.D, mm.failure.omega);
+      out.damaging++;
+      if (eroded(next.d, next.D)) out.eroded++;
+    }
+    if (next.plastic_strain == in.internal.plastic_strain && next.d == in.internal.d && next.D == in.internal.D)
+      continue;  // elastic this step: nothing released
+    // Energy released at fixed positions. A plastic increment that would store energy (a large
+    // overshoot at large plastic strain) is dropped, so the entropy never decreases.
+    ElementInputs after = in;
+    after.internal = next;
+    ElementResult r1 = respond(view, e, after);
+    double released = W0 - (r1.deviatoric_energy + r1.tension_energy);
+    if (released < 0 && next.plastic_strain != in.internal.plastic_strain) {
+      next.plastic_strain = in.internal.plastic_strain;
+      s[state::effective_plastic_strain] = eps_p;
+      after.internal = next;
+      r1 = respond(view, e, after);
+      released = W0 - (r1.deviatoric_energy + r1.tension_energy);
+    } else if (next.plastic_strain != in.internal.plastic_strain) {
+      out.yielded++;
+    }
+    released = std::max(released, 0.0);
+    // Book-keeping of the two sources (a third response only when both acted).
+    const bool flowed = next.plastic_strain != in.internal.plastic_strain;
+    const bool damage_grew = next.d != in.internal.d || next.D != in.internal.D;
+    double plastic_part = flowed ? released : 0.0;
+    if (flowed && damage_grew) {
+      ElementInputs plastic_only = in;
+      plastic_only.internal.plastic_strain = next.plastic_strain;
+      const ElementResult rp = respond(view, e, plastic_only);
+      plastic_part = std::clamp(W0 - (rp.deviatoric_energy + rp.tension_energy), 0.0, released);
+    }
+    out.plastic_work += mirrors_.multiplicity(0) * plastic_part;
+    out.damage_energy += mirrors_.multiplicity(0) * (released - plastic_part);
+
+    // To the element's particles, by mass. A corner on a plane also takes its share from the
+    // element's mirror images (as it takes their forces).
+    if (released > 0)
+      for (int a = 0; a < 9; ++a) {
+        const int k = in.nodes[a];
+        bool fixed[3];
+        mirrors_.constrained_axes(view.flags[k], fixed);
+        const double images = (fixed[0] ? 2 : 1) * (fixed[1] ? 2 : 1) * (fixed[2] ? 2 : 1);
+        received[k] += images * released * in.mass[a] / msum;
+      }
+    // Write back the element variables.
+    const Eigen::Matrix3d& E = next.plastic_strain;
+    double* ep = s + state::plastic_strain;
+    ep[0] = E(0, 0);
+    ep[1] = E(1, 1);
+    ep[2] = E(2, 2);
+    ep[3] = 0.5 * (E(1, 2) + E(2, 1));
+    ep[4] = 0.5 * (E(0, 2) + E(2, 0));
+    ep[5] = 0.5 * (E(0, 1) + E(1, 0));
+    s[state::deviatoric_damage] = next.d;
+    s[state::normal_damage] = next.D;
+  }
+  // Into entropy, once per particle: u(rho, s_new) = u(rho, s) + received / m exactly.
+  for (std::size_t k = 0; k < view.n; ++k) {
+    if (!(received[k] > 0)) continue;
+    double* q = X + k * state::block;
+    const double m = view.mass[k];
+    const double rho_k = m / (reference_volume(view.h0[k]) * std::pow(q[state::stretch], 3));
+    q[state::entropy] = m * entropy_for_energy(*materials_[view.material[k]].eos, rho_k, q[state::entropy] / m,
+                                               received[k] / m);
+  }
+  return out;
+}
+
+}  // namespace kessler
