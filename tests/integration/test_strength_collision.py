@@ -1,0 +1,25 @@
+"""The collision of runs/collision.opts with strength elements in both blocks: plastic flow,
+failure and erosion put energy into entropy once per step, and the total (kinetic + internal +
+contact + elastic) is still conserved, under rk 2a and under rk 5dp (the integrator's error
+bound, not the updates, sets each tolerance); momentum to round-off; entropy never falls."""
+import numpy as np
+
+import kessler_testlib as kt
+
+k = kt.parse_args()
+c = kt.Checks("strength collision")
+for name, ts, bound in (("rk2a", ["-ts_type", "rk", "-ts_rk_type", "2a"], 1e-3), ("rk5dp", ["-ts_type", "rk", "-ts_rk_type", "5dp"], 1e-4)):
+    out, log = k.run(name, k.opts("collision") + ts + ["-left_strength", "-right_strength", "-ts_max_time", "0.3",
+                                                      "-kessler_history_interval", "1"])
+    h = kt.history(out)
+    ke0 = h["kinetic_J"][0]
+    c.check(f"{name}: elements built", h["elements"][0] > 900, f"{int(h['elements'][0])} elements")
+    c.check(f"{name}: plastic work done", h["plastic_work_J"][-1] > 1e-3 * ke0, f"{h['plastic_work_J'][-1]:.4e} J")
+    c.check(f"{name}: elastic energy stored during the impact", h["elastic_J"].max() > 1e-3 * ke0, f"max {h['elastic_J'].max():.4e} J")
+    err = abs(h["energy_error_J"][-1]) / ke0
+    c.check(f"{name}: energy error < {bound:g} of the initial kinetic energy", err < bound, f"{err:.3e}")
+    dp = max(np.max(np.abs(h[a] - h[a][0])) for a in ("px", "py", "pz"))
+    c.check(f"{name}: momentum conserved", dp < 1e-12 * 2 * ke0 / 500.0, f"max |dp| = {dp:.2e} kg m/s")
+    dS = np.diff(h["entropy_J_per_K"])
+    c.check(f"{name}: entropy never decreases", dS.min() >= -1e-12 * h["entropy_J_per_K"].max(), f"min dS = {dS.min():.2e} J/K")
+c.done()
