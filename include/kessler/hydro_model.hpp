@@ -90,6 +90,13 @@ class HydroModel {
   // entropy of the element's particles (by mass), so the total energy is unchanged to round-off.
   // dt: the step just taken (for rate-dependent yield).
   ElementUpdate update_elements(const ParticleView& view, double* X, double dt);
+
+  // Per-particle view of the elements for output: for a body centre its element's values, for
+  // a corner the mean over its intact elements. equivalent_stress is the von Mises sqrt(3) tau.
+  struct ElementFields {
+    std::vector<double> plastic_strain, damage, equivalent_stress, intact;
+  };
+  ElementFields element_fields(const ParticleView& view, const double* X);
   // Per-particle thermodynamic output of the last evaluation (local particles).
   struct Thermo {
     std::vector<double> density, pressure, temperature, specific_energy, sound_speed;

@@ -43,6 +43,14 @@ PetscErrorCode WriteParticleFrame(AppCtx* ctx, double time, long step) {
     e[i] = th.specific_energy[i] * units::specific_energy_to_J_per_kg;
     id[i] = v.id[i];
   }
+  // Strength output where the scene has elements.
+  HydroModel::ElementFields ef;
+  bool strength = false;
+  for (const auto& b : ctx->config.bodies) strength = strength || b.strength;
+  if (strength) {
+    ef = ctx->model->element_fields(v, x);
+    for (auto& s : ef.equivalent_stress) s *= units::pressure_to_GPa;
+  }
   PetscCall(VecRestoreArrayRead(ctx->X, &x));
   ParticleFrame f;
   f.time_us = time;
@@ -57,6 +65,12 @@ PetscErrorCode WriteParticleFrame(AppCtx* ctx, double time, long step) {
   f.material = v.material;
   f.body = v.body;
   f.id = id.data();
+  if (strength) {
+    f.extra_scalars = {{"effective_plastic_strain", ef.plastic_strain.data()},
+                       {"damage", ef.damage.data()},
+                       {"equivalent_stress", ef.equivalent_stress.data()},
+                       {"intact", ef.intact.data()}};
+  }
   ctx->particle_output->write(f);
   PetscFunctionReturn(0);
 }

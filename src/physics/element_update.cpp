@@ -137,4 +137,44 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
   return out;
 }
 
+HydroModel::ElementFields HydroModel::element_fields(const ParticleView& view, const double* X) {
+  prepare(view, X);
+  ElementFields f;
+  const std::size_t n = view.n;
+  f.plastic_strain.assign(n, 0.0);
+  f.damage.assign(n, 0.0);
+  f.equivalent_stress.assign(n, 0.0);
+  f.intact.assign(n, 0.0);
+  std::vector<double> count(n, 0.0);
+  ElementInputs in;
+  for (std::size_t e = 0; e < n; ++e) {
+    if (!view.corners || !(view.flags[e] & flag::has_element)) continue;
+    const double* s = X + e * state::block;
+    // An eroded element still reports its damage on its body centre.
+    f.damage[e] = std::max(s[state::deviatoric_damage], s[state::normal_damage]);
+    f.plastic_strain[e] = s[state::effective_plastic_strain];
+    if (!gather_element(view, X, e, in)) continue;
+    const ElementResult r = respond(view, e, in);
+    const double sigma = von_mises_stress_per_tau * effective_shear_stress(r.deviatoric_stress);
+    for (int a = 0; a < 9; ++a) {
+      const int k = in.nodes[a];
+      if (a < 8) {  // corners average over their elements
+        f.plastic_strain[k] += s[state::effective_plastic_strain];
+        f.damage[k] += std::max(s[state::deviatoric_damage], s[state::normal_damage]);
+        count[k] += 1;
+      }
+      f.equivalent_stress[k] += sigma;
+      f.intact[k] = 1;
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (count[k] > 0 && !(view.flags[k] & flag::body_centre)) {
+      f.plastic_strain[k] /= count[k];
+      f.damage[k] /= count[k];
+      f.equivalent_stress[k] /= count[k];
+    }
+  }
+  return f;
+}
+
 }  // namespace kessler
