@@ -39,6 +39,17 @@ double hourglass_measure(const ParticleSet& set, const ParticleSet& reference) {
   return sum;
 }
 
+// A 4 x 4 x 4-cell aluminium block with strength elements.
+BodySpec strength_block() {
+  BodySpec block;
+  block.geometry.name = "block";
+  block.geometry.shape = ShapeKind::box;
+  block.geometry.size = Eigen::Vector3d(0.1, 0.1, 0.1);
+  block.geometry.spacing = 0.025;
+  block.strength = true;
+  return block;
+}
+
 struct ShakeRun {
   double energy_drift = 0;    // max |E - E0| / E0
   double hourglass_early = 0; // max hourglass measure over the first quarter
@@ -52,12 +63,7 @@ ShakeRun shake(Quadrature quadrature, int steps) {
   settings.pair.contact_xi = touching_contact_factor();
   settings.quadrature = quadrature;
   HydroModel model(std::move(mm), settings, MirrorImages());
-  BodySpec block;
-  block.geometry.name = "block";
-  block.geometry.shape = ShapeKind::box;
-  block.geometry.size = Eigen::Vector3d(0.1, 0.1, 0.1);
-  block.geometry.spacing = 0.025;
-  block.strength = true;
+  const BodySpec block = strength_block();
   ParticleSet set = build_particles({block}, model, nullptr);
   const ParticleSet reference = set;
   std::mt19937 gen(3);
@@ -119,12 +125,7 @@ TEST(StrengthDynamics, PlasticFlowAndDamageKeepTotalEnergy) {
     std::vector<MaterialModel> copy = mm;
     HydroModel model(std::move(copy), settings,
                      planes ? MirrorImages({{0, 0.0, 1}}) : MirrorImages());
-    BodySpec block;
-    block.geometry.name = "block";
-    block.geometry.shape = ShapeKind::box;
-    block.geometry.size = Eigen::Vector3d(0.1, 0.1, 0.1);
-    block.geometry.spacing = 0.025;
-    block.strength = true;
+    const BodySpec block = strength_block();
     ParticleSet set = build_particles({block}, model, nullptr);
     for (std::size_t i = 0; i < set.size(); ++i) {  // pure shear: x stretched, y squeezed
       set.state[i * state::block + 0] *= 1.02;
@@ -153,12 +154,7 @@ TEST(StrengthDynamics, PlasticFlowAndDamageKeepTotalEnergy) {
   ModelSettings settings;
   settings.pair.contact_xi = touching_contact_factor();
   HydroModel model(std::move(mm), settings, MirrorImages());
-  BodySpec block;
-  block.geometry.name = "block";
-  block.geometry.shape = ShapeKind::box;
-  block.geometry.size = Eigen::Vector3d(0.1, 0.1, 0.1);
-  block.geometry.spacing = 0.025;
-  block.strength = true;
+  const BodySpec block = strength_block();
   ParticleSet set = build_particles({block}, model, nullptr);
   for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= 1.02;
   const ParticleView view = set.view();
