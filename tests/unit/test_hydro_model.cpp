@@ -417,6 +417,41 @@ TEST(HydroModel, CompositeBulkModulusWithElements) {
   EXPECT_NEAR(K_compression / K, 1.0, 0.03);
 }
 
+// Shear moduli of the BCC lattice from the energy of a homogeneous shear of a whole block:
+// the one-sided nearest-neighbour penalty gives C44 = (c3 xi^2 / 4) K (half the bonds press,
+// half open) and no tetragonal stiffness C'; the elements add exactly mu to both.
+TEST(HydroModel, LatticeShearModuli) {
+  const Material mat = builtin("al6061t6");
+  const double K = mat.rho0 * mat.c0 * mat.c0, mu = mat.G0;
+  const double xi = touching_contact_factor(), c3 = PairCoefficients{}.contact_stiffness;
+  for (bool strength : {false, true}) {
+    auto model = make_model({mat});
+    BodySpec b = box("block", {0.2, 0.2, 0.2}, {0, 0, 0}, 0.02, 0);
+    b.strength = strength;
+    const ParticleSet set = build_particles({b}, *model, nullptr);
+    const double g = 1e-4, V = 0.2 * 0.2 * 0.2;
+    auto energy = [&](bool simple_shear) {
+      ParticleSet s = set;
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        double* x = &s.state[i * state::block];
+        if (simple_shear) x[0] += g * x[2];
+        else {
+          x[0] *= 1 + g;
+          x[1] /= 1 + g;
+        }
+      }
+      return model->balance(s.view(), s.state.data()).total();
+    };
+    const double C44 = 2 * energy(true) / (V * g * g);        // W = 1/2 C44 gamma^2 V
+    const double Cprime = energy(false) / (2 * V * g * g);    // W = 2 C' g^2 V
+    std::printf("%s: C44 = %.4f K, C' = %.4f K (mu = %.4f K)\n", strength ? "with elements" : "particles only",
+                C44 / K, Cprime / K, mu / K);
+    const double extra = strength ? mu : 0.0;
+    EXPECT_NEAR(C44, c3 * xi * xi / 4 * K + extra, 0.01 * (c3 * xi * xi / 4 * K));
+    EXPECT_NEAR(Cprime, extra, 0.01 * mu);
+  }
+}
+
 TEST(HydroModel, CompositeBulkModulusInCompression) {
   const double eps = 2e-4;
   const double dv = 1 - std::pow(1 - eps, 3);
