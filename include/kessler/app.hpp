@@ -74,7 +74,6 @@ struct AppCtx {
   double max_energy_error = 0;
   double last_entropy = 0;
   bool entropy_decreased = false;
-  double min_entropy_change = 0;
 
   // Numerical trouble
   bool trouble = false;

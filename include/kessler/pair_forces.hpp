@@ -65,7 +65,6 @@ struct PairResult {
   double dissipation;       // viscous dissipation of the pair, >= 0
   double heat_to_i;         // conducted heat flow from j into i
   double contact_energy;    // 1/2 k delta^2
-  double stiffness;         // k (0 when not in contact)
   double neighbour_stiffness; // k of the pair whether or not it touches now, for the stable step
   double viscosity;         // nu (0 when out of range)
 };
@@ -88,7 +87,6 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
   out.force_i.setZero();
   out.stretch_force_i = out.stretch_force_j = 0;
   out.contact_energy = 0;
-  out.stiffness = 0;
   const double delta = contact_reach - r;
   const PairStiffness k = pair_stiffness(a.modulus.a, b.modulus.a, coef);
   out.neighbour_stiffness = k.k;
@@ -97,7 +95,6 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
     out.contact_energy = 0.5 * k.k * delta * delta;
     out.stretch_force_i = -(k.k * delta * coef.contact_xi * a.h0 + 0.5 * delta * delta * k.dk_dai * a.modulus.da_dF);
     out.stretch_force_j = -(k.k * delta * coef.contact_xi * b.h0 + 0.5 * delta * delta * k.dk_daj * b.modulus.da_dF);
-    out.stiffness = k.k;
   }
   out.dissipation = 0;
   out.heat_to_i = 0;

@@ -34,7 +34,6 @@ struct ParticleSet {
     return ParticleView{size(),      mass.data(),  h0.data(), material.data(), body.data(),
                         flags.data(), id.data(), corners.data()};
   }
-  void erase_if(const std::vector<char>& remove);
 };
 
 struct BodyReport {

@@ -47,6 +47,9 @@ class MirrorImages {
   // and axes on which the particle is constrained to its plane (normal momentum held at 0).
   bool momentum_cancels(int axis) const { return single_plane_axis_[axis]; }
   void constrained_axes(int flags, bool axes[3]) const;
+  // How many copies of an element (itself and its mirror images) share a particle with these
+  // flags: 2 per plane the particle lies on.
+  int images_sharing(int flags) const;
 
   // On-plane flag bits for a particle at x (tolerance: tol).
   int on_plane_flags(const Eigen::Vector3d& x, double tol) const;

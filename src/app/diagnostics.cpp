@@ -87,7 +87,6 @@ PetscErrorCode RecordHistory(AppCtx* ctx, double time, long step, double dt) {
   ctx->last_total = b.total();
   if (b.entropy < ctx->last_entropy) {
     ctx->entropy_decreased = true;
-    ctx->min_entropy_change = std::min(ctx->min_entropy_change, b.entropy - ctx->last_entropy);
   }
   ctx->last_entropy = b.entropy;
   using namespace units;

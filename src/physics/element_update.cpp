@@ -108,10 +108,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     if (released > 0)
       for (int a = 0; a < 9; ++a) {
         const int k = in.nodes[a];
-        bool fixed[3];
-        mirrors_.constrained_axes(view.flags[k], fixed);
-        const double images = (fixed[0] ? 2 : 1) * (fixed[1] ? 2 : 1) * (fixed[2] ? 2 : 1);
-        received[k] += images * released * in.mass[a] / msum;
+        received[k] += mirrors_.images_sharing(view.flags[k]) * released * in.mass[a] / msum;
       }
     // Write back the element variables.
     const Eigen::Matrix3d& E = next.plastic_strain;

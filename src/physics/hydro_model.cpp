@@ -247,7 +247,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     for (int a = 0; a < 9; ++a) {
       const int k = nodes[a];
       mirrors_.constrained_axes(view.flags[k], fixed[a]);
-      images[a] = (fixed[a][0] ? 2 : 1) * (fixed[a][1] ? 2 : 1) * (fixed[a][2] ? 2 : 1);
+      images[a] = mirrors_.images_sharing(view.flags[k]);
       for (int d = 0; d < 3; ++d) force_[3 * k + d] += fixed[a][d] ? 0.0 : images[a] * r.centre_force[a][d];
       stretch_force_[k] += images[a] * r.stretch_force[a];
       in_element_[k] = 1;

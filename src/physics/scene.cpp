@@ -6,30 +6,6 @@
 
 namespace kessler {
 
-void ParticleSet::erase_if(const std::vector<char>& remove) {
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < size(); ++i) {
-    if (remove[i]) continue;
-    for (int b = 0; b < state::block; ++b) state[k * state::block + b] = state[i * state::block + b];
-    mass[k] = mass[i];
-    h0[k] = h0[i];
-    material[k] = material[i];
-    body[k] = body[i];
-    flags[k] = flags[i];
-    id[k] = id[i];
-    for (int a = 0; a < 8; ++a) corners[8 * k + a] = corners[8 * i + a];
-    ++k;
-  }
-  state.resize(k * state::block);
-  mass.resize(k);
-  h0.resize(k);
-  material.resize(k);
-  body.resize(k);
-  flags.resize(k);
-  id.resize(k);
-  corners.resize(8 * k);
-}
-
 double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef, double spacing, double s) {
   const double h0 = reference_radius(spacing);
   const double V0 = reference_volume(h0);
