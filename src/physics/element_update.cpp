@@ -9,7 +9,11 @@ namespace kessler {
 
 ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, double dt) {
   ElementUpdate out;
-  if (!view.corners) return out;
+  // Only materials of bodies with elements have a yield model: a hydrodynamic run skips the
+  // extra thermodynamic pass this update needs.
+  bool any_strength = false;
+  for (const auto& mm : materials_) any_strength = any_strength || static_cast<bool>(mm.yield);
+  if (!view.corners || !any_strength) return out;
   prepare(view, X);  // thermo (pressure, temperature) and the id map
   std::vector<double>& received = released_energy_;  // per particle, added to its entropy at the end
   received.assign(view.n, 0.0);
