@@ -1,6 +1,8 @@
 // Element kinematics and stored energy of the strength model (method.md §2, §3): the deviatoric
-// term (1 - d) V0e mu Ee:Ee and the inter-particle tension term
-// sum_j 1/2 (1 - D) V0^(j) K <V^(j)/V0^(j) - theta^(j)>^2 of one BCC element, with their exact
+// term (1 - d) V0e mu Ee:Ee and the volumetric term of the six sub-elements, which ties their
+// volumes to the particle Jacobians: the report's tension-only form
+// sum_j 1/2 (1 - D) V0^(j) K <V^(j)/V0^(j) - theta^(j)>^2, or its two-sided (bonded) form
+// sum_j 1/2 V0^(j) K [(1 - D) <r_j>^2 + <-r_j>^2], of one BCC element, with their exact
 // gradients in the 9 particle centres and the 9 particle stretches. Pointwise and PETSc-free:
 // the element loop calls element_response() for every intact element.
 //
@@ -35,18 +37,29 @@
 // full integration cannot lock volumetrically; it is stiffer in bending of coarse meshes (shear
 // locking), the price of needing no hourglass-control parameter. Cost: about 2x the one-point rule.
 //
-// Tension energy. Six pyramid sub-elements, j = 0..5 for the faces -x, +x, -y, +y, -z, +z
+// Volumetric energy. Six pyramid sub-elements, j = 0..5 for the faces -x, +x, -y, +y, -z, +z
 // (normals in the lattice axes / natural coordinates): apex the body centre, base one face.
 //   V^(j) = 1/3 (x_f - x_8) . A_f = sum over the 4 face edges (a, b), oriented outward, of the
 //   tetra volume (x_8, x_f, x_a, x_b); x_f = mean of the face's 4 corners, A_f its vector area.
 // The six sum to the volume of the face-centroid polyhedron, which equals the volume of the
 // trilinear hexahedron exactly (the flux of x through a bilinear face is x_f . A_f), whatever
-// x_8 is. theta^(j) = sum_k m_k F_k^3 / sum_k m_k over the 5 particles of sub-element j.
-//   W_ten = sum_j 1/2 (1 - D) V0^(j) K <V^(j)/V0^(j) - theta^(j)>^2, <x> = max(x, 0).
-// The bracket makes W_ten C1 (its gradient is continuous at the kink).
+// x_8 is. theta^(j) is the mean of F_k^3 over the 5 particles of sub-element j weighted by the
+// mass each has inside it: the body centre lies wholly in its cube and is shared by the six
+// sub-elements (m/6 each), a corner particle has 1/8 of itself in the cube, shared by the three
+// sub-elements of its faces there (m/24): weights 1/2 for the body centre and 1/8 per corner in
+// a uniform lattice. With these weights a uniform expansion relaxes every particle to the same
+// stretch and the composite modulus is that of two springs in series, K c/(1 + c) for a term of
+// modulus c K (method.md §10); weighting by the whole particle masses instead loads the corners
+// 4x and caps it at 0.735 K.
+//   r_j = V^(j)/V0^(j) - theta^(j) (the opening),
+//   W_vol = sum_j 1/2 V0^(j) K (1 - D) <r_j>^2              VolumeLaw::tension (method.md eq. 3)
+//   W_vol = sum_j 1/2 V0^(j) K [(1 - D) <r_j>^2 + <-r_j>^2]  VolumeLaw::two_sided
+// <x> = max(x, 0). Both are C1 at r_j = 0. The two-sided form binds the particle Jacobians to
+// the lattice volume in compression too (damage weakens only its tension side), so the particle
+// EOS carries the body's volumetric response in any strain state; see hydro_model.hpp.
 //
-// Forces are the exact analytic gradients: centre_force[a] = -dW/dx_a (W = W_dev + W_ten),
-// stretch_force[k] = -dW/dF_k (only W_ten depends on the stretches). They sum to zero (internal
+// Forces are the exact analytic gradients: centre_force[a] = -dW/dx_a (W = W_dev + W_vol),
+// stretch_force[k] = -dW/dF_k (only W_vol depends on the stretches). They sum to zero (internal
 // forces) and are objective. Energies are in units of mu (or K) times length^3.
 //
 // Cost (one call, 2-core EPYC, -O3 -march=x86-64-v2): ~270 ns centroid, ~540 ns full (~360 ns
@@ -58,6 +71,7 @@
 namespace kessler {
 
 enum class Quadrature { centroid, full };
+enum class VolumeLaw { tension, two_sided };
 
 constexpr int element_nodes = 9;       // 8 corners + body centre
 constexpr int element_body_centre = 8; // node index of the body-centre particle
@@ -103,7 +117,7 @@ struct ElementInternal {
 
 struct ElementResult {
   double deviatoric_energy = 0;  // W_dev
-  double tension_energy = 0;     // W_ten
+  double volumetric_energy = 0;  // W_vol
   double J = 1;                  // det F at the centroid
   // S = 2 mu (1 - d) Ee at the centroid, whatever the quadrature (method.md §4 yield and flow).
   // A material-frame tensor (like Ee, Ep): unchanged by rigid rotations.
@@ -115,18 +129,18 @@ struct ElementResult {
   std::array<Eigen::Vector3d, 9> centre_force;  // -dW/dx_a
   std::array<double, 9> stretch_force{};        // -dW/dF_k
   std::array<double, 6> sub_volume{};           // V^(j), current
-  std::array<double, 6> opening{};              // V^(j)/V0^(j) - theta^(j) (tension acts when > 0)
+  std::array<double, 6> opening{};              // r_j = V^(j)/V0^(j) - theta^(j) (> 0: in tension)
 };
 
 // x: current centres (node order as the reference positions); stretch: particle stretches F_k;
 // mass: particle masses (> 0; only their ratios within a sub-element matter). mu: shear modulus,
-// K: bulk modulus of the tension term. The damages scale the terms as given ((1 - d), (1 - D));
+// K: modulus of the volumetric term. The damages scale the terms as given ((1 - d), (1 - D));
 // a fully failed element (d = D = 1) returns zero energy and forces, but the caller should skip
 // eroded elements altogether.
 ElementResult element_response(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x,
                                const std::array<double, 9>& stretch, const std::array<double, 9>& mass,
                                const ElementInternal& internal, double mu, double K,
-                               Quadrature quadrature = Quadrature::full);
+                               Quadrature quadrature = Quadrature::full, VolumeLaw law = VolumeLaw::tension);
 
 // F at one point of ElementReference (0..7 Gauss, ElementReference::centroid_point).
 Eigen::Matrix3d element_deformation_gradient(const ElementReference& ref,

@@ -54,8 +54,18 @@ struct Trouble {
 struct ModelSettings {
   PairCoefficients pair;
   double skin = 0.1;         // Verlet skin as a fraction of the largest reference radius
-  // Elements: the tension term's modulus is tension_coefficient * K0 (method.md §3 eq. 3 has 1).
-  double tension_coefficient = 1.0;
+  // Elements (method.md §3, §10). The sub-element volumetric term has the modulus
+  // element_bulk_coefficient * K0. Bonded (default): the term is two-sided, and while an element
+  // binds its particles the contact penalty between its corners and its body centre is off (the
+  // element, not the contact lattice, carries them): the particle Jacobians then follow the
+  // lattice volume in every strain state, so the particle EOS gives the body's bulk response and
+  // Hugoniot (c K/(1 + c) for small strains), and the shear stiffness is the elements' mu. The
+  // contact lattice alone is anisotropic: under uniaxial strain its particle stretch follows the
+  // nearest-neighbour distance, not the volume, and in shear it has C44 = (c3 xi^2 / 4) K.
+  // Not bonded (the report's construction, eq. 3): tension-only term of modulus c K0 (c = 1),
+  // contact everywhere.
+  bool bonded = true;
+  double element_bulk_coefficient = 100.0;
   double tangential_viscosity = 0.01;  // coefficient of the corner-centre tangential viscosity (as c0)
   Quadrature quadrature = Quadrature::full;
   // Yield when sqrt(3) tau > Y (von Mises, the convention of the tabulated yield data), or the
@@ -68,7 +78,8 @@ struct ElementUpdate {
   double plastic_work = 0;   // energy moved from elastic to entropy by plastic flow
   double damage_energy = 0;  // released by damage growth
   std::size_t yielded = 0, damaging = 0, eroded = 0;
-  bool changed() const { return yielded + damaging > 0; }
+  std::size_t released = 0;  // fully damaged elements that let their particles go this step
+  bool changed() const { return yielded + damaging + released > 0; }
 };
 
 class HydroModel {
@@ -129,6 +140,9 @@ class HydroModel {
   void flag_trouble(std::size_t i, const char* criterion, double value);
   template <class Visit>
   void for_each_pair(Visit&& visit) const;
+  // Marks the listed pairs that an intact element binds (bonded model): no contact between them.
+  void mark_bound_pairs(const ParticleView& view, const double* X);
+  bool bound_to(const ParticleView& view, const double* X, int centre, int k) const;
   // The inputs of one element's response, gathered from the state.
   struct ElementInputs {
     std::array<int, 9> nodes;
@@ -148,6 +162,8 @@ class HydroModel {
   NeighbourList list_;
   bool list_valid_ = false;
   std::vector<double> list_xyz_, list_h_;  // positions and radii when the list was built
+  std::vector<char> bound_real_, bound_ghost_;  // per listed pair: bound by an element
+  bool bonds_changed_ = true;
   double skin_ = 0;
 
   // Points: n real particles followed by the images.
@@ -159,7 +175,7 @@ class HydroModel {
   std::vector<char> in_element_;
   std::vector<double> released_energy_;
   std::vector<double> force_, stretch_force_, dissipation_, heat_, contact_energy_, stiffness_,
-      relative_speed_;
+      stretch_stiffness_, element_stiffness_, relative_speed_;
   Thermo thermo_;
   std::vector<int> local_of_id_;  // global id -> local index (-1: not here)
   std::vector<std::pair<double, ElementReference>> element_refs_;  // by reference radius

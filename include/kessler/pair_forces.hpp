@@ -70,10 +70,12 @@ struct PairResult {
 };
 
 // Interaction of particles i and j; returns false (and leaves out untouched) when the pair is
-// out of range. vi, vj are the centre velocities.
+// out of range. vi, vj are the centre velocities. contact = false leaves out the penalty (a pair
+// an intact element binds); viscosity and conduction still act.
 inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& cj,
                              const Eigen::Vector3d& vi, const Eigen::Vector3d& vj, const PairSide& a,
-                             const PairSide& b, const PairCoefficients& coef, PairResult& out) {
+                             const PairSide& b, const PairCoefficients& coef, PairResult& out,
+                             bool contact = true) {
   const Eigen::Vector3d d = ci - cj;
   const double r2 = d.squaredNorm();
   const double reach = a.h + b.h;
@@ -89,8 +91,8 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
   out.contact_energy = 0;
   const double delta = contact_reach - r;
   const PairStiffness k = pair_stiffness(a.modulus.a, b.modulus.a, coef);
-  out.neighbour_stiffness = k.k;
-  if (delta > 0) {
+  out.neighbour_stiffness = contact ? k.k : 0.0;
+  if (contact && delta > 0) {
     out.force_i = (k.k * delta) * e;
     out.contact_energy = 0.5 * k.k * delta * delta;
     out.stretch_force_i = -(k.k * delta * coef.contact_xi * a.h0 + 0.5 * delta * delta * k.dk_dai * a.modulus.da_dF);

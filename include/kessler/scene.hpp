@@ -52,7 +52,9 @@ ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroMode
                             std::vector<BodyReport>* report);
 
 // Stretch at which an interior particle of a uniform BCC body of spacing a is in equilibrium
-// (EOS force on F against its 8 touching neighbours), for specific entropy s.
-double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef, double spacing, double s);
+// (EOS force on F against its 8 touching neighbours, or, in a body of bonded elements, against
+// the elements' volumetric term of modulus element_bulk), for specific entropy s.
+double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef, double spacing, double s,
+                           double element_bulk = 0);
 
 }  // namespace kessler

@@ -324,8 +324,11 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   ms.pair.series = opt.choice("kessler_contact_springs", "series", {"series", "parallel"}, "penalty stiffness of a pair") == "series";
   ms.pair.stiffening = opt.boolean("kessler_contact_stiffening", !report, "penalty stiffness follows K(rho) = K0 (rho/rho0)^K'");
   ms.skin = opt.positive("kessler_skin", 0.1, "", "Verlet skin of the neighbour list, fraction of the largest reference radius");
-  ms.tension_coefficient = opt.positive("kessler_tension_coefficient", 1.0, "",
-                                        "element tension term modulus as a multiple of the material's K0 (method.md eq. 3: 1)");
+  ms.bonded = opt.choice("kessler_element_volume", report ? "tension" : "bonded", {"bonded", "tension"},
+                         "element volumetric term: bonded (two-sided, no contact inside intact elements) or the report's tension-only") ==
+              "bonded";
+  ms.element_bulk_coefficient = opt.positive("kessler_element_bulk_coefficient", ms.bonded ? 100.0 : 1.0, "",
+                                             "modulus of the element volumetric term as a multiple of the material's K0 (report: 1)");
   ms.tangential_viscosity = opt.nonnegative("kessler_tangential_viscosity", ms.pair.viscosity, "",
                                             "tangential viscosity between corner and body-centre particles of intact elements (default: c0)");
   ms.quadrature = opt.choice("kessler_element_quadrature", "full", {"full", "centroid"},

@@ -295,7 +295,7 @@ Eigen::Matrix3d element_deformation_gradient(const ElementReference& ref,
 ElementResult element_response(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x,
                                const std::array<double, 9>& stretch, const std::array<double, 9>& mass,
                                const ElementInternal& internal, double mu, double K,
-                               Quadrature quadrature) {
+                               Quadrature quadrature, VolumeLaw law) {
   ElementResult out;
   double v[8][3], c[8][3];
   relative_corners(x, v);
@@ -325,34 +325,39 @@ ElementResult element_response(const ElementReference& ref, const std::array<Eig
   }
   from_modes(gc);
 
-  // Tension term, W_j = 1/2 (1 - D) V0_j K <r_j>^2, r_j = V_j/V0_j - theta_j.
-  double mJ[9], dmJ[9];  // m_k F_k^3 and its F-derivative 3 m_k F_k^2
+  // Volumetric term, W_j = 1/2 V0_j K [(1 - D) <r_j>^2 (+ <-r_j>^2 two-sided)],
+  // r_j = V_j/V0_j - theta_j, theta_j = sum_k w_k F_k^3 / sum_k w_k with the mass shares
+  // w = m/6 (body centre), m/24 (corners).
+  double w[9], wJ[9], dwJ[9];  // w_k, w_k F_k^3 and its F-derivative 3 w_k F_k^2
   for (int k = 0; k < 9; ++k) {
     const double F = stretch[k];
-    mJ[k] = mass[k] * F * F * F;
-    dmJ[k] = 3.0 * mass[k] * F * F;
+    w[k] = mass[k] * (k == element_body_centre ? 1.0 / 6.0 : 1.0 / 24.0);
+    wJ[k] = w[k] * F * F * F;
+    dwJ[k] = 3.0 * w[k] * F * F;
     out.stretch_force[k] = 0;
   }
-  const double KD = K * (1.0 - internal.D);
-  double W_ten = 0;
+  const double K_tension = K * (1.0 - internal.D);
+  const double K_compression = law == VolumeLaw::two_sided ? K : 0.0;
+  double W_vol = 0;
   for (int j = 0; j < 6; ++j) {
     const int* f = element_face[j];
-    const double inv_M = 1.0 / (mass[8] + mass[f[0]] + mass[f[1]] + mass[f[2]] + mass[f[3]]);
-    const double theta = (mJ[8] + mJ[f[0]] + mJ[f[1]] + mJ[f[2]] + mJ[f[3]]) * inv_M;
+    const double inv_W = 1.0 / (w[8] + w[f[0]] + w[f[1]] + w[f[2]] + w[f[3]]);
+    const double theta = (wJ[8] + wJ[f[0]] + wJ[f[1]] + wJ[f[2]] + wJ[f[3]]) * inv_W;
     const double V0 = ref.sub_volume[j];
     const SubVolume sv = sub_element_volume(v, j);
     const double r = sv.V / V0 - theta;
     out.sub_volume[j] = sv.V;
     out.opening[j] = r;
-    if (r <= 0 || KD == 0) continue;  // closed (or fully damaged): no energy, no force
-    W_ten += 0.5 * KD * V0 * r * r;
-    add_sub_volume_gradient(sv, j, KD * r, gc);  // dW_j/dV_j = (1 - D) K r
-    // Stretch force -dW_j/dtheta dtheta/dF_k = (1 - D) K V0_j r 3 m_k F_k^2 / M_j.
-    const double s = KD * V0 * r * inv_M;
-    out.stretch_force[8] += s * dmJ[8];
-    for (int a = 0; a < 4; ++a) out.stretch_force[f[a]] += s * dmJ[f[a]];
+    const double Kj = r > 0 ? K_tension : K_compression;
+    if (r == 0 || Kj == 0) continue;  // closed (or fully damaged): no energy, no force
+    W_vol += 0.5 * Kj * V0 * r * r;
+    add_sub_volume_gradient(sv, j, Kj * r, gc);  // dW_j/dV_j = K_j r
+    // Stretch force -dW_j/dtheta dtheta/dF_k = K_j V0_j r 3 w_k F_k^2 / W_j.
+    const double s = Kj * V0 * r * inv_W;
+    out.stretch_force[8] += s * dwJ[8];
+    for (int a = 0; a < 4; ++a) out.stretch_force[f[a]] += s * dwJ[f[a]];
   }
-  out.tension_energy = W_ten;
+  out.volumetric_energy = W_vol;
 
   // Centre forces: corners -dW/dv_a; the body centre enters only through v_a = x_a - x_8.
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();

@@ -24,7 +24,35 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     if (!mm.yield) continue;
     double* s = X + e * state::block;
     const ElementResult before = respond(view, e, in);
-    const double W0 = before.deviatoric_energy + before.tension_energy;
+    const double W0 = before.deviatoric_energy + before.volumetric_energy;
+    if (eroded(in.internal.d, in.internal.D)) {
+      // Fully damaged: only the compressive volumetric term is left (bonded), or nothing. The
+      // element lets its particles go once its stored energy W0 covers the contact energy
+      // that appears between its corners and its body centre; the difference is released.
+      double contact = 0;
+      if (settings_.bonded) {
+        using V3 = Eigen::Map<const Eigen::Vector3d>;
+        const int b = in.nodes[8];
+        PairResult pr;
+        for (int a = 0; a < 8; ++a) {
+          const int k = in.nodes[a];
+          if (pair_interaction(V3(&xyz_[3 * k]), V3(&xyz_[3 * b]), V3(&vel_[3 * k]), V3(&vel_[3 * b]), side_[k],
+                               side_[b], settings_.pair, pr))
+            contact += pr.contact_energy;
+        }
+      }
+      if (W0 < contact) continue;
+      const double released = W0 - contact;
+      double msum = 0;
+      for (int a = 0; a < 9; ++a) msum += in.mass[a];
+      for (int a = 0; a < 9; ++a)
+        received[in.nodes[a]] += mirrors_.images_sharing(view.flags[in.nodes[a]]) * released * in.mass[a] / msum;
+      out.damage_energy += mirrors_.multiplicity(0) * released;
+      s[state::bond] = 0;
+      out.released++;
+      bonds_changed_ = true;
+      continue;
+    }
 
     // Mass-weighted state of the element for yield and failure.
     double msum = 0, rho = 0, P = 0, theta = 0;
@@ -83,13 +111,13 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     ElementInputs after = in;
     after.internal = next;
     ElementResult r1 = respond(view, e, after);
-    double released = W0 - (r1.deviatoric_energy + r1.tension_energy);
+    double released = W0 - (r1.deviatoric_energy + r1.volumetric_energy);
     if (released < 0 && next.plastic_strain != in.internal.plastic_strain) {
       next.plastic_strain = in.internal.plastic_strain;
       s[state::effective_plastic_strain] = eps_p;
       after.internal = next;
       r1 = respond(view, e, after);
-      released = W0 - (r1.deviatoric_energy + r1.tension_energy);
+      released = W0 - (r1.deviatoric_energy + r1.volumetric_energy);
     } else if (next.plastic_strain != in.internal.plastic_strain) {
       out.yielded++;
     }
@@ -102,7 +130,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       ElementInputs plastic_only = in;
       plastic_only.internal.plastic_strain = next.plastic_strain;
       const ElementResult rp = respond(view, e, plastic_only);
-      plastic_part = std::clamp(W0 - (rp.deviatoric_energy + rp.tension_energy), 0.0, released);
+      plastic_part = std::clamp(W0 - (rp.deviatoric_energy + rp.volumetric_energy), 0.0, released);
     }
     out.plastic_work += mirrors_.multiplicity(0) * plastic_part;
     out.damage_energy += mirrors_.multiplicity(0) * (released - plastic_part);

@@ -6,6 +6,9 @@
 #include <stdexcept>
 
 namespace kessler {
+namespace {
+constexpr double element_coupling_safety = 2.0;
+}  // namespace
 
 MaterialModel::MaterialModel(const Material& m)
     : material(m), eos(make_eos(m)), bulk_modulus(m.reference_bulk_modulus()),
@@ -128,6 +131,37 @@ void HydroModel::update_list(const ParticleView& view, const double* X) {
     list_.build(xyz_.data(), reach_.data(), n, n_points_, skin_);
     list_valid_ = true;
   }
+  if (rebuild || bonds_changed_) mark_bound_pairs(view, X);
+}
+
+// Is k a corner of the element of body centre `centre`, and does that element bind them?
+bool HydroModel::bound_to(const ParticleView& view, const double* X, int centre, int k) const {
+  if (!view.corners || !(view.flags[centre] & flag::has_element)) return false;
+  if (X[static_cast<std::size_t>(centre) * state::block + state::bond] == 0) return false;
+  const int* c = view.corners + 8 * static_cast<std::size_t>(centre);
+  const int id = view.id[k];
+  for (int a = 0; a < 8; ++a)
+    if (c[a] == id) return true;
+  return false;
+}
+
+void HydroModel::mark_bound_pairs(const ParticleView& view, const double* X) {
+  bonds_changed_ = false;
+  const auto& real = list_.real_pairs();
+  const auto& ghost = list_.ghost_pairs();
+  bound_real_.assign(real.size(), 0);
+  bound_ghost_.assign(ghost.size(), 0);
+  if (!settings_.bonded || !view.corners) return;
+  for (std::size_t q = 0; q < real.size(); ++q) {
+    const int i = real[q][0], j = real[q][1];
+    bound_real_[q] = bound_to(view, X, i, j) || bound_to(view, X, j, i);
+  }
+  // A corner on a plane is bound to the mirror image of its element's body centre too.
+  const auto& src = mirrors_.source();
+  for (std::size_t q = 0; q < ghost.size(); ++q) {
+    const int i = ghost[q][0], s = src[static_cast<std::size_t>(ghost[q][1]) - n_real_];
+    bound_ghost_[q] = bound_to(view, X, i, s) || bound_to(view, X, s, i);
+  }
 }
 
 bool HydroModel::prepare(const ParticleView& view, const double* X) {
@@ -142,16 +176,18 @@ template <class Visit>
 void HydroModel::for_each_pair(Visit&& visit) const {
   using V3 = Eigen::Map<const Eigen::Vector3d>;
   PairResult r;
-  for (const auto& pr : list_.real_pairs()) {
-    const int i = pr[0], j = pr[1];
+  const auto& real = list_.real_pairs();
+  for (std::size_t q = 0; q < real.size(); ++q) {
+    const int i = real[q][0], j = real[q][1];
     if (pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * j]), V3(&vel_[3 * i]), V3(&vel_[3 * j]), side_[i], side_[j],
-                         settings_.pair, r))
+                         settings_.pair, r, !bound_real_[q]))
       visit(i, j, r, true);
   }
-  for (const auto& pr : list_.ghost_pairs()) {
-    const int i = pr[0], g = pr[1];
+  const auto& ghost = list_.ghost_pairs();
+  for (std::size_t q = 0; q < ghost.size(); ++q) {
+    const int i = ghost[q][0], g = ghost[q][1];
     if (pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * g]), V3(&vel_[3 * i]), V3(&vel_[3 * g]), side_[i], side_[g],
-                         settings_.pair, r))
+                         settings_.pair, r, !bound_ghost_[q]))
       visit(i, g, r, false);
   }
 }
@@ -167,9 +203,9 @@ const ElementReference& HydroModel::element_reference(double h0) {
 bool HydroModel::gather_element(const ParticleView& view, const double* X, std::size_t e, ElementInputs& in) const {
   if (!view.corners || !(view.flags[e] & flag::has_element)) return false;
   const double* s = X + e * state::block;
+  if (s[state::bond] == 0) return false;  // released: its particles are hydrodynamic
   in.internal.d = s[state::deviatoric_damage];
   in.internal.D = s[state::normal_damage];
-  if (in.internal.d >= 1 && in.internal.D >= 1) return false;  // eroded
   for (int a = 0; a < 8; ++a) {
     const int id = view.corners[8 * e + a];
     if (id < 0 || static_cast<std::size_t>(id) >= local_of_id_.size() || local_of_id_[id] < 0) return false;
@@ -190,12 +226,14 @@ bool HydroModel::gather_element(const ParticleView& view, const double* X, std::
 ElementResult HydroModel::respond(const ParticleView& view, std::size_t e, const ElementInputs& in) {
   const MaterialModel& mm = materials_[view.material[e]];
   return element_response(element_reference(view.h0[e]), in.x, in.stretch, in.mass, in.internal, mm.shear_modulus,
-                          settings_.tension_coefficient * mm.bulk_modulus, settings_.quadrature);
+                          settings_.element_bulk_coefficient * mm.bulk_modulus, settings_.quadrature,
+                          settings_.bonded ? VolumeLaw::two_sided : VolumeLaw::tension);
 }
 
-// Every intact element of the particles here: visit(nodes, result) with the 9 local indices
-// (corners 0..7, body centre 8). An element acts while d or D is below 1 and all its particles
-// exist (a deleted corner removes the element).
+// Every acting element of the particles here: visit(nodes, result) with the 9 local indices
+// (corners 0..7, body centre 8). An element acts until it releases its particles (bonded: once
+// fully damaged and its stored energy covers the contact energy that appears; report: when
+// fully damaged) and while all its particles exist (a deleted corner removes the element).
 template <class Visit>
 void HydroModel::for_each_element(const ParticleView& view, const double* X, Visit&& visit) {
   ElementInputs in;
@@ -212,6 +250,8 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   dissipation_.assign(n, 0.0);
   heat_.assign(n, 0.0);
   stiffness_.assign(n, 0.0);
+  stretch_stiffness_.assign(n, 0.0);
+  element_stiffness_.assign(n, 0.0);
   relative_speed_.assign(n, 0.0);
 
   auto relative_speed2 = [&](int i, int j) {
@@ -251,6 +291,20 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
       for (int d = 0; d < 3; ++d) force_[3 * k + d] += fixed[a][d] ? 0.0 : images[a] * r.centre_force[a][d];
       stretch_force_[k] += images[a] * r.stretch_force[a];
       in_element_[k] = 1;
+    }
+    // Stiffness of the volumetric term for the stable step, from the reference element of edge
+    // a: sum_j |dV_j/dx|^2 / V0_j is 4 a for the body centre and about a/2 for a corner; on the
+    // stretches sum_j V0_j (3 w_k / W_j)^2 is 9/4 a^3 and 9/128 a^3. Each sub-element's term
+    // moves the centres and stretches of its 5 particles together, so the particle's two
+    // frequencies add (below) and the coupling between its neighbours is covered by a factor
+    // element_coupling_safety (measured on the shaken block of test_strength_dynamics).
+    const MaterialModel& mm = materials_[view.material[nodes[8]]];
+    const double Kv = element_coupling_safety * settings_.element_bulk_coefficient * mm.bulk_modulus;
+    const double edge = view.h0[nodes[8]] / reference_radius(1.0);
+    for (int a = 0; a < 9; ++a) {
+      const bool centre = a == element_body_centre;
+      element_stiffness_[nodes[a]] += images[a] * Kv * edge * (centre ? 4.0 : 0.5);
+      stretch_stiffness_[nodes[a]] += images[a] * Kv * edge * edge * edge * (centre ? 9.0 / 4.0 : 9.0 / 128.0);
     }
     // Tangential viscosity between each corner and the body centre (method.md §6), the pair
     // viscosity's counterpart for the relative motion the contacts do not damp. A corner on a
@@ -309,14 +363,16 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     // (omega dt)^4 / 4 per step, which the report's bulk viscosity (c1 = 0.01) outweighs only
     // for omega dt < ~0.2: the oscillation times are 1 / (2 omega), so C = 0.3 gives 0.15.
     // In an element the longitudinal wave speed sqrt(cs^2 + 4/3 mu/rho) sets the crossing time,
-    // and the tension term adds a spring on the stretch of the EOS's size.
+    // and the volumetric term adds its springs on the centre and the stretch.
     const double mu = in_element_[i] ? materials_[view.material[i]].shear_modulus : 0.0;
     const double cl = std::sqrt(cs * cs + 4.0 / 3.0 * mu / rho);
     double t = side_[i].h / (cl + std::sqrt(relative_speed_[i]));
     const double ksum = stiffness_[i];
     if (ksum > 0) t = std::min(t, 0.5 / std::sqrt(4.0 / 3.0 * ksum / m));
-    const double k_stretch = (in_element_[i] ? 18.0 : 9.0) * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0;
+    const double k_stretch = 9.0 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0;
     t = std::min(t, 0.5 / std::sqrt(k_stretch / M));
+    if (in_element_[i])
+      t = std::min(t, 0.5 / std::sqrt(4.0 / 3.0 * element_stiffness_[i] / m + (k_stretch + stretch_stiffness_[i]) / M));
     if (t < tmin) {
       tmin = t;
       imin = i;
@@ -339,7 +395,7 @@ EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
   b.particles = n;
   for_each_element(view, X, [&](const std::array<int, 9>&, const ElementResult& r) {
     // Each element stands for its mirror images too: counted like a particle off every plane.
-    b.elastic += mirrors_.multiplicity(0) * (r.deviatoric_energy + r.tension_energy);
+    b.elastic += mirrors_.multiplicity(0) * (r.deviatoric_energy + r.volumetric_energy);
     b.elements++;
   });
   for (std::size_t i = 0; i < n; ++i) {

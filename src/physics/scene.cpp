@@ -6,7 +6,8 @@
 
 namespace kessler {
 
-double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef, double spacing, double s) {
+double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef, double spacing, double s,
+                           double element_bulk) {
   const double h0 = reference_radius(spacing);
   const double V0 = reference_volume(h0);
   const double m = mm.material.rho0 * V0;
@@ -16,6 +17,10 @@ double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef
     const double rho = m / (V0 * F * F * F);
     const ThermoState th = mm.eos->evaluate(rho, s);
     double f = 3 * F * F * V0 * th.P;
+    // Bonded elements bind the 8 neighbours instead of the contacts: with every stretch equal,
+    // every sub-element has r = 1 - F^3, and the particle's share of the term is
+    // 1/2 element_bulk V0 r^2.
+    if (element_bulk > 0) return f + 3 * F * F * V0 * element_bulk * (1 - F * F * F);
     const double delta = 2 * coef.contact_xi * h0 * F - r0;
     if (delta > 0) {
       const ContactModulus cm = contact_modulus(mm.bulk_modulus, mm.modulus_exponent, h0, F, coef.stiffening);
@@ -68,7 +73,9 @@ ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroMode
     const double m = mm.material.rho0 * V0;
     const double theta = body.temperature > 0 ? body.temperature : mm.material.theta0;
     const double s = mm.eos->entropy(mm.material.rho0, theta);
-    const double F = equilibrium_stretch(mm, model.settings().pair, a, s);
+    const ModelSettings& ms = model.settings();
+    const double element_bulk = body.strength && ms.bonded ? ms.element_bulk_coefficient * mm.bulk_modulus : 0.0;
+    const double F = equilibrium_stretch(mm, ms.pair, a, s, element_bulk);
     const auto sites = generate_sites(body.geometry, mirrors.planes());
     BodyReport rep;
     rep.name = body.geometry.name;
@@ -133,6 +140,7 @@ ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroMode
         if (!complete) continue;
         for (int a = 0; a < 8; ++a) set.corners[8 * index + a] = nodes[a];
         set.flags[index] |= flag::has_element;
+        set.state[index * state::block + state::bond] = 1;
         rep.elements++;
       }
     if (report) report->push_back(rep);

@@ -49,7 +49,7 @@ struct Case {
 
 double total_energy(const Case& c, Quadrature q) {
   const ElementResult r = element_response(c.ref, c.x, c.stretch, c.mass, c.internal, c.mu, c.K, q);
-  return r.deviatoric_energy + r.tension_energy;
+  return r.deviatoric_energy + r.volumetric_energy;
 }
 
 // A strained, opened element: a uniform stretch of ~6 % in volume plus shear, the body centre
@@ -87,7 +87,7 @@ TEST_P(ElementGradient, ForcesAreMinusTheGradientOfTheEnergy) {
   Case c = strained_case(std::get<1>(GetParam()));
   const ElementResult r = element_response(c.ref, c.x, c.stretch, c.mass, c.internal, c.mu, c.K, q);
   ASSERT_GT(r.deviatoric_energy, 0);
-  ASSERT_GT(r.tension_energy, 0);
+  ASSERT_GT(r.volumetric_energy, 0);
   // Finite differences must not straddle the kink of the bracket; some sub-elements are open.
   int open = 0;
   for (int j = 0; j < 6; ++j) {
@@ -172,7 +172,7 @@ TEST(Element, RigidRotationOfAStrainedElementRotatesTheForces) {
       t.x = map(c.x, R, Eigen::Vector3d(-3.0, 5.0, 0.7));
       const ElementResult rt = element_response(t.ref, t.x, t.stretch, t.mass, t.internal, t.mu, t.K, q);
       EXPECT_NEAR(rt.deviatoric_energy, r.deviatoric_energy, 1e-11 * r.deviatoric_energy);
-      EXPECT_NEAR(rt.tension_energy, r.tension_energy, 1e-11 * r.tension_energy);
+      EXPECT_NEAR(rt.volumetric_energy, r.volumetric_energy, 1e-11 * r.volumetric_energy);
       EXPECT_NEAR(rt.J, r.J, 1e-12);
       double scale = 0;
       for (const auto& f : r.centre_force) scale = std::max(scale, f.norm());
@@ -200,7 +200,7 @@ TEST(Element, RigidMotionOfAnUnstrainedElementCostsNothing) {
       const double energy_scale = mu * ref.volume, force_scale = mu * edge * edge;
       // Zero to round-off (the rotated sub-element volumes match V0 to ~1e-16, either side).
       EXPECT_LT(r.deviatoric_energy, 1e-24 * energy_scale);
-      EXPECT_LT(r.tension_energy, 1e-28 * K * ref.volume);
+      EXPECT_LT(r.volumetric_energy, 1e-28 * K * ref.volume);
       for (int n = 0; n < 9; ++n) {
         EXPECT_LT(r.centre_force[n].norm(), 1e-12 * force_scale) << "node " << n;
         EXPECT_LT(std::abs(r.stretch_force[n]), 1e-14 * K * ref.volume) << "node " << n;
@@ -395,23 +395,23 @@ TEST(Element, TensionActsOnlyWhenTheSubElementOpensMoreThanItsParticles) {
   };
   // Compressed, particles unstretched: closed.
   auto r = response(0.95, 1.0);
-  EXPECT_EQ(r.tension_energy, 0);
+  EXPECT_EQ(r.volumetric_energy, 0);
   for (int j = 0; j < 6; ++j) EXPECT_LT(r.opening[j], 0);
   for (int k = 0; k < 9; ++k) EXPECT_EQ(r.stretch_force[k], 0);
   // Opened exactly as much as the particles expanded: no tension.
   r = response(1.05, 1.05);
-  EXPECT_LT(r.tension_energy, 1e-28 * K * ref.volume);
+  EXPECT_LT(r.volumetric_energy, 1e-28 * K * ref.volume);
   for (int j = 0; j < 6; ++j) EXPECT_NEAR(r.opening[j], 0, 1e-14);
   // Particles expanded more than the element: closed.
   r = response(1.02, 1.05);
-  EXPECT_EQ(r.tension_energy, 0);
+  EXPECT_EQ(r.volumetric_energy, 0);
   // Opened with particles at rest: W = 1/2 (1 - D) K V0 (lambda^3 - 1)^2, radial forces out of the
   // element's centre pull the corners back in, stretch forces push the particles to expand.
   // Also just past the kink (the bracket starts at zero opening, not at some threshold).
   for (double lambda : {1.0001, 1.05}) {
     const double open = lambda * lambda * lambda - 1;
     r = response(lambda, 1.0);
-    EXPECT_NEAR(r.tension_energy, 0.5 * (1 - internal.D) * K * ref.volume * open * open, 1e-9 * r.tension_energy)
+    EXPECT_NEAR(r.volumetric_energy, 0.5 * (1 - internal.D) * K * ref.volume * open * open, 1e-9 * r.volumetric_energy)
         << "lambda " << lambda;
     for (int n = 0; n < 8; ++n) EXPECT_LT(r.centre_force[n].dot(X[n]), 0) << "corner " << n;
     EXPECT_LT(r.centre_force[8].norm(), 1e-12 * r.centre_force[0].norm());
@@ -421,7 +421,7 @@ TEST(Element, TensionActsOnlyWhenTheSubElementOpensMoreThanItsParticles) {
   // Full normal damage removes it.
   internal.D = 1;
   r = response(lambda, 1.0);
-  EXPECT_EQ(r.tension_energy, 0);
+  EXPECT_EQ(r.volumetric_energy, 0);
 }
 
 TEST(Element, SmallStrainEnergyIsTheLinearShearEnergy) {

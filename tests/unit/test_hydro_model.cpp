@@ -325,7 +325,7 @@ TEST(HydroModel, BodyInItsReferenceStateStaysAtRest) {
 // compressed isotropically by strain eps, relaxes its stretch to equilibrium; the stored
 // energy per volume 1/2 K (dV/V)^2 gives K.
 double confined_energy(const Material& mat, PairCoefficients coef, double a, int cells, double eps,
-                       bool strength = false, double tension_coefficient = 1.0) {
+                       bool strength = false, double bulk_coefficient = 100.0, bool bonded = true) {
   const double L = cells * a;
   std::vector<SymmetryPlane> planes;
   for (int d = 0; d < 3; ++d) {
@@ -349,7 +349,8 @@ double confined_energy(const Material& mat, PairCoefficients coef, double a, int
   mm.emplace_back(mat);
   ModelSettings settings;
   settings.pair = coef;
-  settings.tension_coefficient = tension_coefficient;
+  settings.element_bulk_coefficient = bulk_coefficient;
+  settings.bonded = bonded;
   auto model = std::make_unique<HydroModel>(std::move(mm), settings, MirrorImages(planes));
   // Flags refer to plane order (lower x, upper x, lower y, ...): same order in both models.
   for (std::size_t i = 0; i < set.size(); ++i)
@@ -377,9 +378,9 @@ double confined_energy(const Material& mat, PairCoefficients coef, double a, int
   const double h0 = set.h0[0], A0 = pi * h0 * h0;
   const double k_contact = coef.contact_stiffness * K * A0 * A0 / V0;  // >= a pair's k
   // A bound on each particle's stretch stiffness (EOS, its 8 contacts and their neighbours,
-  // up to 24 sub-elements), so that the iteration contracts.
+  // its sub-elements: 9/2 c K V0 for a body centre), so that the iteration contracts.
   const double k_bound = 9 * K * V0 + 16 * k_contact * coef.contact_xi * coef.contact_xi * h0 * h0 +
-                         (strength ? 6 * tension_coefficient * K * V0 : 0.0);
+                         (strength ? 4.5 * bulk_coefficient * K * V0 : 0.0);
   const double scale = 3 * V0 * K * std::abs(eps);
   double worst = 0;
   for (int it = 0; it < 20000; ++it) {
@@ -395,40 +396,63 @@ double confined_energy(const Material& mat, PairCoefficients coef, double a, int
   return b.total() / (L * L * L);  // per reference volume
 }
 
-// With elements the tension term carries an isotropic expansion (method.md §10). With the
-// mass-weighted theta of eq. 3 a corner particle enters 24 sub-elements with weight 1/5 and a
-// body centre 6: the two relax to different stretches, and minimising the energy per element
-// (EOS 1/2 A (f_c^2 + f_b^2), tension c A (e - (4 f_c + f_b)/5)^2, A = 9 K V0) gives
-// K c / (1 + 1.36 c): 0.424 K for eq. 3's c = 1 (not the 0.5 K of equal springs), and never
-// more than K / 1.36 = 0.735 K however large c.
+// With elements the sub-element volumetric term carries an isotropic expansion (method.md §10).
+// theta weights each particle by the mass it has inside the sub-element (body centre 1/2, corners
+// 1/8 each), so every particle relaxes to the same stretch and the term (modulus c K) and the
+// particle EOS act as two springs in series: K c / (1 + c), the method note's 0.5 K for eq. 3's
+// c = 1. (Whole-particle mass weights would load the corners 4x: K c / (1 + 1.36 c).) The
+// bonded default (two-sided, c = 100) gives the same in compression, where the report's
+// tension-only term leaves compression to the contact lattice (0.976 K with c3 = 100).
 TEST(HydroModel, CompositeBulkModulusWithElements) {
   const double eps = 2e-4;
   const Material mat = builtin("al6061t6");
   const double K = mat.rho0 * mat.c0 * mat.c0;
+  const double dv_tension = std::pow(1 + eps, 3) - 1, dv_compression = 1 - std::pow(1 - eps, 3);
   for (double c : {1.0, 10.0}) {
-    const double dv = std::pow(1 + eps, 3) - 1;
-    const double K_tension = 2 * confined_energy(mat, PairCoefficients{}, 0.02, 3, -eps, true, c) / (dv * dv);
-    std::printf("tension coefficient %g: composite bulk modulus in tension K_eff/K = %.4f\n", c, K_tension / K);
-    EXPECT_NEAR(K_tension / K, c / (1 + 1.36 * c), 0.01);
+    const double K_tension = 2 * confined_energy(mat, PairCoefficients{}, 0.02, 3, -eps, true, c, false) /
+                             (dv_tension * dv_tension);
+    std::printf("tension-only term, c = %g: K_eff/K in tension = %.4f\n", c, K_tension / K);
+    EXPECT_NEAR(K_tension / K, c / (1 + c), 0.005);
   }
-  const double dv = 1 - std::pow(1 - eps, 3);
-  const double K_compression = 2 * confined_energy(mat, PairCoefficients{}, 0.02, 3, eps, true) / (dv * dv);
-  std::printf("with elements: composite bulk modulus in compression K_eff/K = %.4f\n", K_compression / K);
-  EXPECT_NEAR(K_compression / K, 1.0, 0.03);
+  const double K_report_compression =
+      2 * confined_energy(mat, PairCoefficients{}, 0.02, 3, eps, true, 1.0, false) / (dv_compression * dv_compression);
+  std::printf("tension-only term: K_eff/K in compression = %.4f\n", K_report_compression / K);
+  EXPECT_NEAR(K_report_compression / K, 0.976, 0.01);
+  const double c = ModelSettings{}.element_bulk_coefficient;
+  const double K_tension = 2 * confined_energy(mat, PairCoefficients{}, 0.02, 3, -eps, true) / (dv_tension * dv_tension);
+  const double K_compression =
+      2 * confined_energy(mat, PairCoefficients{}, 0.02, 3, eps, true) / (dv_compression * dv_compression);
+  std::printf("bonded, c = %g: K_eff/K in tension %.4f, in compression %.4f\n", c, K_tension / K, K_compression / K);
+  EXPECT_NEAR(K_tension / K, c / (1 + c), 0.005);
+  EXPECT_NEAR(K_compression / K, c / (1 + c), 0.005);
 }
 
 // Shear moduli of the BCC lattice from the energy of a homogeneous shear of a whole block:
 // the one-sided nearest-neighbour penalty gives C44 = (c3 xi^2 / 4) K (half the bonds press,
-// half open) and no tetragonal stiffness C'; the elements add exactly mu to both.
+// half open) and no tetragonal stiffness C'. Elements add exactly mu to both; bonded elements
+// also switch off the penalty between the particles they bind, which leaves the isotropic mu.
 TEST(HydroModel, LatticeShearModuli) {
   const Material mat = builtin("al6061t6");
   const double K = mat.rho0 * mat.c0 * mat.c0, mu = mat.G0;
   const double xi = touching_contact_factor(), c3 = PairCoefficients{}.contact_stiffness;
-  for (bool strength : {false, true}) {
-    auto model = make_model({mat});
+  const double C44_lattice = c3 * xi * xi / 4 * K;
+  struct Case {
+    const char* name;
+    bool strength, bonded;
+    double C44, Cprime;
+  };
+  for (const Case& cs : {Case{"particles only", false, true, C44_lattice, 0.0},
+                         Case{"tension-only elements", true, false, C44_lattice + mu, mu},
+                         Case{"bonded elements", true, true, mu, mu}}) {
+    ModelSettings settings;
+    settings.bonded = cs.bonded;
+    settings.pair.contact_xi = xi;
+    std::vector<MaterialModel> mm;
+    mm.emplace_back(mat);
+    HydroModel model(std::move(mm), settings, MirrorImages(std::vector<SymmetryPlane>{}));
     BodySpec b = box("block", {0.2, 0.2, 0.2}, {0, 0, 0}, 0.02, 0);
-    b.strength = strength;
-    const ParticleSet set = build_particles({b}, *model, nullptr);
+    b.strength = cs.strength;
+    const ParticleSet set = build_particles({b}, model, nullptr);
     const double g = 1e-4, V = 0.2 * 0.2 * 0.2;
     auto energy = [&](bool simple_shear) {
       ParticleSet s = set;
@@ -440,15 +464,14 @@ TEST(HydroModel, LatticeShearModuli) {
           x[1] /= 1 + g;
         }
       }
-      return model->balance(s.view(), s.state.data()).total();
+      return model.balance(s.view(), s.state.data()).total();
     };
     const double C44 = 2 * energy(true) / (V * g * g);        // W = 1/2 C44 gamma^2 V
     const double Cprime = energy(false) / (2 * V * g * g);    // W = 2 C' g^2 V
-    std::printf("%s: C44 = %.4f K, C' = %.4f K (mu = %.4f K)\n", strength ? "with elements" : "particles only",
-                C44 / K, Cprime / K, mu / K);
-    const double extra = strength ? mu : 0.0;
-    EXPECT_NEAR(C44, c3 * xi * xi / 4 * K + extra, 0.01 * (c3 * xi * xi / 4 * K));
-    EXPECT_NEAR(Cprime, extra, 0.01 * mu);
+    std::printf("%s: C44 = %.4f K, C' = %.4f K (mu = %.4f K)\n", cs.name, C44 / K, Cprime / K, mu / K);
+    // The block's surface cells lack some elements and bonds: a few per cent.
+    EXPECT_NEAR(C44, cs.C44, 0.01 * cs.C44) << cs.name;
+    EXPECT_NEAR(Cprime, cs.Cprime, 0.01 * mu) << cs.name;
   }
 }
 
