@@ -348,7 +348,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   opt.document("<body>_velocity", "0,0,0", "km/s", "initial velocity");
   opt.document("<body>_spacing", "-", "cm", "BCC cube edge a (each body its own resolution)");
   opt.document("<body>_temperature", "reference", "K", "initial temperature (default: the material's reference)");
-  opt.document("<body>_strength", "false", "", "build the body's 9-node strength elements (elastic shear and tension; plasticity and damage are not in this version)");
+  opt.document("<body>_strength", "solid", "", "build the body's 9-node strength elements (default: true if the material has a shear modulus G0, false for gases)");
   opt.document("<body>_velocity_sine", "-", "km/s,-,-", "standing-wave velocity A,axis,n: v[axis] += A sin(pi n (x - lo)/L) over the body");
   opt.document("material_<name>_<param>", "table", "", "override a material parameter (see README)");
 
@@ -387,7 +387,6 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     spec.velocity = opt.vector3(pre + "velocity", Eigen::Vector3d::Zero(), "km/s", "initial velocity") *
                     units::velocity_from_km_per_s;
     spec.temperature = opt.real(pre + "temperature", 0, "K", "initial temperature");
-    spec.strength = opt.boolean(pre + "strength", false, "strength elements");
     const std::vector<double> sine = opt.reals(pre + "velocity_sine", "", "km/s,-,-",
                                                "standing-wave velocity amplitude,axis(0-2),half-waves over the body");
     if (!sine.empty()) {
@@ -411,8 +410,11 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     } else {
       spec.material = static_cast<int>(it - material_names.begin());
     }
+    // Solids (materials with a shear modulus) have strength unless told otherwise.
+    const bool solid = materials[spec.material].G0 > 0;
+    spec.strength = opt.boolean(pre + "strength", solid, "strength elements (default: true for materials with a shear modulus)");
     if (spec.strength) {
-      if (!(materials[spec.material].G0 > 0))
+      if (!solid)
         throw InputError("-" + pre + "strength: material '" + mat + "' has no shear modulus (give -material_" + mat + "_G0)");
     }
     cfg.bodies.push_back(spec);

@@ -14,7 +14,9 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
   bool any_strength = false;
   for (const auto& mm : materials_) any_strength = any_strength || static_cast<bool>(mm.yield);
   if (!view.corners || !any_strength) return out;
-  prepare(view, X);  // thermo (pressure, temperature) and the id map
+  // Thermo (pressure, temperature) and the id map. A state in numerical trouble is left as it
+  // is: the next evaluation reports it.
+  if (!prepare(view, X)) return out;
   std::vector<double>& received = released_energy_;  // per particle, added to its entropy at the end
   received.assign(view.n, 0.0);
   ElementInputs in;

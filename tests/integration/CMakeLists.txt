@@ -18,4 +18,4 @@ endforeach()
 # Validation runs whose targets the particle model does not meet yet (README, "Known
 # deviations"): not part of the suite; run one by hand with
 #   /usr/bin/python3 tests/integration/test_sod.py --kessler build/kessler --runs runs --workdir /tmp/sod
-set_tests_properties(program_planar_impact program_sod PROPERTIES DISABLED TRUE LABELS validation)
+set_tests_properties(program_sod PROPERTIES DISABLED TRUE LABELS validation)

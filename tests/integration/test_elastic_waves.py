@@ -39,8 +39,10 @@ c.check("bulk wave speed without elements within 5 % of sqrt(K/rho)", abs(cb / e
         f"{cb:.3f} km/s vs {expected:.3f} (minima at {np.round(tb, 3)} us)")
 out, _ = k.run("longitudinal", common + ["-block_strength"])
 h = kt.history(out)
-c.check("elements carry the wave", h["elastic_J"].max() > 0.1 * h["kinetic_J"].max(),
-        f"max elastic {h['elastic_J'].max():.3e} J, max kinetic {h['kinetic_J'].max():.3e} J")
+# (The elements also hold the static thermal pressure of the 600 K block: count the swing.)
+swing = h["elastic_J"].max() - h["elastic_J"].min()
+c.check("elements carry the wave", swing > 0.1 * h["kinetic_J"].max(),
+        f"elastic energy swing {swing:.3e} J, max kinetic {h['kinetic_J'].max():.3e} J")
 cl, tl = wave_speed(out)
 expected = math.sqrt((K + 4 * G0 / 3) / rho0)
 c.check("longitudinal wave speed with elements within 5 % of sqrt((K + 4 mu/3)/rho)", abs(cl / expected - 1) <= 0.05,
