@@ -39,7 +39,7 @@ const ParamInfo kParams[] = {
     {"gamma0", &Material::gamma0, 1.0, ParamGroup::mie_gruneisen},
     {"b", &Material::b, 1.0, ParamGroup::mie_gruneisen},
     {"cv", &Material::cv, units::specific_heat_from_SI, ParamGroup::common},
-    {"G0", &Material::G0, units::pressure_from_GPa, ParamGroup::steinberg_guinan},
+    {"G0", &Material::G0, units::pressure_from_GPa, ParamGroup::mie_gruneisen},  // any solid: the elastic shear modulus
     {"Y0", &Material::Y0, units::pressure_from_GPa, ParamGroup::steinberg_guinan},
     {"Ymax", &Material::Ymax, units::pressure_from_GPa, ParamGroup::steinberg_guinan},
     {"beta", &Material::sg_beta, 1.0, ParamGroup::steinberg_guinan},

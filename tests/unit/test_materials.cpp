@@ -118,6 +118,8 @@ TEST(MaterialParameters, RoundTripThroughInterfaceUnits) {
   EXPECT_DOUBLE_EQ(m.sg_beta, 7.7);
 }
 
+Material g_air() { return make_ideal_gas("air", 1.4, 718.0, 1.2e-3, 290.0); }
+
 TEST(MaterialParameters, UnknownNameThrowsAndListsValidNames) {
   Material m = builtin("al6061t6");
   try {
@@ -132,8 +134,12 @@ TEST(MaterialParameters, UnknownNameThrowsAndListsValidNames) {
   EXPECT_THROW(interface_value(m, "nonsense"), std::invalid_argument);
   // A name from a data set the material lacks is refused too.
   Material steel = builtin("steel4340");
-  EXPECT_THROW(set_material_parameter(steel, "G0", 80.0), std::invalid_argument);
+  EXPECT_THROW(set_material_parameter(steel, "Y0", 0.8), std::invalid_argument);  // no Steinberg-Guinan data
   EXPECT_NO_THROW(set_material_parameter(steel, "jc_A", 0.8));
+  // The shear modulus belongs to any solid: a Johnson-Cook material without one can be given it.
+  EXPECT_NO_THROW(set_material_parameter(steel, "G0", 77.5));
+  Material air = g_air();
+  EXPECT_THROW(set_material_parameter(air, "G0", 1.0), std::invalid_argument);
   EXPECT_THROW(set_material_parameter(m, "gamma", 1.4), std::invalid_argument);
   // Unphysical values.
   EXPECT_THROW(set_material_parameter(m, "rho0", -1.0), std::invalid_argument);
