@@ -20,6 +20,16 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
   std::vector<double>& received = released_energy_;  // per particle, added to its entropy at the end
   received.assign(view.n, 0.0);
   ElementInputs in;
+  // Released element energy goes to the element's particles by mass; a corner on a plane also
+  // takes its share from the element's mirror images (as it takes their forces).
+  auto release_to_particles = [&](double released) {
+    double msum = 0;
+    for (int a = 0; a < 9; ++a) msum += in.mass[a];
+    for (int a = 0; a < 9; ++a) {
+      const int k = in.nodes[a];
+      received[k] += mirrors_.images_sharing(view.flags[k]) * released * in.mass[a] / msum;
+    }
+  };
   for (std::size_t e = 0; e < view.n; ++e) {
     if (!gather_element(view, X, e, in)) continue;
     const MaterialModel& mm = materials_[view.material[e]];
@@ -45,10 +55,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       }
       if (W0 < contact) continue;
       const double released = W0 - contact;
-      double msum = 0;
-      for (int a = 0; a < 9; ++a) msum += in.mass[a];
-      for (int a = 0; a < 9; ++a)
-        received[in.nodes[a]] += mirrors_.images_sharing(view.flags[in.nodes[a]]) * released * in.mass[a] / msum;
+      release_to_particles(released);
       out.damage_energy += mirrors_.multiplicity(0) * released;
       s[state::bond] = 0;
       out.released++;
@@ -137,13 +144,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     out.plastic_work += mirrors_.multiplicity(0) * plastic_part;
     out.damage_energy += mirrors_.multiplicity(0) * (released - plastic_part);
 
-    // To the element's particles, by mass. A corner on a plane also takes its share from the
-    // element's mirror images (as it takes their forces).
-    if (released > 0)
-      for (int a = 0; a < 9; ++a) {
-        const int k = in.nodes[a];
-        received[k] += mirrors_.images_sharing(view.flags[k]) * released * in.mass[a] / msum;
-      }
+    if (released > 0) release_to_particles(released);
     // Write back the element variables.
     const Eigen::Matrix3d& E = next.plastic_strain;
     double* ep = s + state::plastic_strain;

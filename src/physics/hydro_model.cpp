@@ -176,20 +176,16 @@ template <class Visit>
 void HydroModel::for_each_pair(Visit&& visit) const {
   using V3 = Eigen::Map<const Eigen::Vector3d>;
   PairResult r;
-  const auto& real = list_.real_pairs();
-  for (std::size_t q = 0; q < real.size(); ++q) {
-    const int i = real[q][0], j = real[q][1];
-    if (pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * j]), V3(&vel_[3 * i]), V3(&vel_[3 * j]), side_[i], side_[j],
-                         settings_.pair, r, !bound_real_[q]))
-      visit(i, j, r, true);
-  }
-  const auto& ghost = list_.ghost_pairs();
-  for (std::size_t q = 0; q < ghost.size(); ++q) {
-    const int i = ghost[q][0], g = ghost[q][1];
-    if (pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * g]), V3(&vel_[3 * i]), V3(&vel_[3 * g]), side_[i], side_[g],
-                         settings_.pair, r, !bound_ghost_[q]))
-      visit(i, g, r, false);
-  }
+  auto sweep = [&](const std::vector<std::array<int, 2>>& pairs, const std::vector<char>& bound, bool real) {
+    for (std::size_t q = 0; q < pairs.size(); ++q) {
+      const int i = pairs[q][0], j = pairs[q][1];
+      if (pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * j]), V3(&vel_[3 * i]), V3(&vel_[3 * j]), side_[i], side_[j],
+                           settings_.pair, r, !bound[q]))
+        visit(i, j, r, real);
+    }
+  };
+  sweep(list_.real_pairs(), bound_real_, true);
+  sweep(list_.ghost_pairs(), bound_ghost_, false);
 }
 
 const ElementReference& HydroModel::element_reference(double h0) {

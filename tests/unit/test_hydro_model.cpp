@@ -19,11 +19,11 @@ Material builtin(const std::string& name) { return builtin_material(name); }
 
 std::unique_ptr<HydroModel> make_model(const std::vector<Material>& materials,
                                        const std::vector<SymmetryPlane>& planes = {},
-                                       PairCoefficients coef = PairCoefficients{}) {
+                                       PairCoefficients coef = PairCoefficients{},
+                                       ModelSettings s = ModelSettings{}) {
   if (coef.contact_xi == 0) coef.contact_xi = touching_contact_factor();
   std::vector<MaterialModel> mm;
   for (const auto& m : materials) mm.emplace_back(m);
-  ModelSettings s;
   s.pair = coef;
   return std::make_unique<HydroModel>(std::move(mm), s, MirrorImages(planes));
 }
@@ -446,13 +446,10 @@ TEST(HydroModel, LatticeShearModuli) {
                          Case{"bonded elements", true, true, mu, mu}}) {
     ModelSettings settings;
     settings.bonded = cs.bonded;
-    settings.pair.contact_xi = xi;
-    std::vector<MaterialModel> mm;
-    mm.emplace_back(mat);
-    HydroModel model(std::move(mm), settings, MirrorImages(std::vector<SymmetryPlane>{}));
+    const auto model = make_model({mat}, {}, PairCoefficients{}, settings);
     BodySpec b = box("block", {0.2, 0.2, 0.2}, {0, 0, 0}, 0.02, 0);
     b.strength = cs.strength;
-    const ParticleSet set = build_particles({b}, model, nullptr);
+    const ParticleSet set = build_particles({b}, *model, nullptr);
     const double g = 1e-4, V = 0.2 * 0.2 * 0.2;
     auto energy = [&](bool simple_shear) {
       ParticleSet s = set;
@@ -464,7 +461,7 @@ TEST(HydroModel, LatticeShearModuli) {
           x[1] /= 1 + g;
         }
       }
-      return model.balance(s.view(), s.state.data()).total();
+      return model->balance(s.view(), s.state.data()).total();
     };
     const double C44 = 2 * energy(true) / (V * g * g);        // W = 1/2 C44 gamma^2 V
     const double Cprime = energy(false) / (2 * V * g * g);    // W = 2 C' g^2 V
