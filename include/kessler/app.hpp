@@ -5,7 +5,9 @@
 #include <petscts.h>
 
 #include <chrono>
+#include <functional>
 #include <limits>
+#include <unordered_map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +38,10 @@ struct RunConfig {
   double checkpoint_interval = 0;
   long checkpoint_keep = 2;
   std::string restart;
+  // Decomposition over ranks: repartition when the work of the most loaded rank exceeds the
+  // mean by balance_tolerance, or every balance_interval steps (0: only then).
+  double balance_tolerance = 0.1;
+  long balance_interval = 0;
   std::vector<BodySpec> bodies;
   std::vector<std::string> body_names;
   std::string ts_default = "rk 2a";
@@ -53,9 +59,40 @@ struct Timers {
 struct LogEvents : PhaseObserver {
   PetscLogEvent phase[5] = {};  // by Phase
   PetscLogEvent output = 0, history = 0;
+  PetscLogEvent halo = 0, migration = 0, partition = 0;  // ghost fill, migration with halo build, METIS
   bool registered = false;
   void begin(Phase p) override;
   void end(Phase p) override;
+};
+
+// Many ranks (decomposition.cpp): the particles a rank owns, and as ghosts every particle within
+// `depth` of them, in one array sorted by id, the model's view. The owners are the ranks of
+// background cells (edge cell_size >= depth) that METIS partitions; a PetscSF fills the ghost rows.
+struct Halo {
+  bool active = false;  // more than one rank
+  int rank = 0, size = 1;
+  std::unique_ptr<Collective> collective;
+  // Background cells: fixed origin and edge; owners of the occupied cells (all ranks agree).
+  double origin[3] = {0, 0, 0};
+  double cell_size = 0;
+  std::unordered_map<long long, int> cell_owner;
+  long balanced_step = -1;
+  // The halo as built: its depth, and the owned particles' positions then.
+  double depth = 0;
+  std::vector<double> built_xyz;
+  std::size_t n_owned = 0, n_ghost = 0;
+  std::size_t n_total = 0;                // owned particles of all ranks
+  PetscSF sf = nullptr;                   // roots: owned particles (swarm order); leaves: ghost rows
+  MPI_Datatype state_type = MPI_DATATYPE_NULL;
+  // The model's arrays: rows sorted by id (owned and ghosts).
+  std::vector<double> mass, h0;
+  std::vector<int> material, body, flags, id, corners;
+  std::vector<char> owned;
+  std::vector<int> row_of_owned;          // swarm index -> row
+  std::vector<double> X, Xdot;            // state rows
+  ParticleView view;
+  // Steps of this process's halo work, for the balance lines.
+  long builds = 0;
 };
 
 struct AppCtx {
@@ -84,6 +121,8 @@ struct AppCtx {
   double next_output = 0;      // us
   double next_checkpoint = std::numeric_limits<double>::infinity();  // us
   bool checkpoint_due = false;
+  bool decompose_due = false;
+  Halo halo;
   std::unique_ptr<Checkpoint> restart;  // what a restart continues from (CreateScene reads it)
 
   // Energy bookkeeping (internal units)
@@ -122,7 +161,20 @@ PetscErrorCode CreateSwarm(AppCtx* ctx, const ParticleSet& particles);
 PetscErrorCode HoldConstantFields(AppCtx* ctx);
 PetscErrorCode ReleaseConstantFields(AppCtx* ctx);
 PetscErrorCode RemoveParticles(AppCtx* ctx, const std::vector<char>& remove);  // resize recipe
+// Change the swarm's points (remove, migrate) under the resize recipe of a swarm-field TS state.
+PetscErrorCode ResizeSwarm(AppCtx* ctx, const std::function<PetscErrorCode()>& change);
 PetscErrorCode LocalParticleCount(AppCtx* ctx, PetscInt* n);
+
+// decomposition.cpp (many ranks; on one rank these are pass-throughs)
+PetscErrorCode Decompose(AppCtx* ctx, bool force_balance);  // migrate to the cells' owners, build the halo
+PetscErrorCode CheckHalo(AppCtx* ctx, double dt, bool* due);  // will the halo still cover the next step?
+// The model's view and state rows for the swarm state u (ghost rows filled), and the rows back.
+PetscErrorCode ModelState(AppCtx* ctx, const PetscScalar* u, const ParticleView** view, double** x);
+PetscErrorCode StoreOwnedRows(AppCtx* ctx, const double* rows, PetscScalar* u);
+PetscErrorCode GlobalBalance(AppCtx* ctx, const PetscScalar* u, EnergyBalance* b);  // over all ranks
+PetscErrorCode DestroyHalo(AppCtx* ctx);
+// The lowest rank whose `mine` is true gives `message` to all; false if none.
+bool AgreeMessage(MPI_Comm comm, bool mine, std::string* message);
 
 // diagnostics.cpp
 PetscErrorCode WriteParticleFrame(AppCtx* ctx, double time, long step);

@@ -89,7 +89,10 @@ struct ElementUpdate {
   // Elements whose failure began this step, by body (view.body) and criterion (FailureMode bit
   // k): an element that meets several criteria at once counts under each.
   std::vector<std::array<std::size_t, failure_mode_count>> failed;
-  bool changed() const { return yielded + damaging + released > 0; }
+  // Counts are of the elements whose body centre is owned here; ghosts_changed: an element of a
+  // ghost body centre changed (its energy may have reached owned particles).
+  bool ghosts_changed = false;
+  bool changed() const { return yielded + damaging + released > 0 || ghosts_changed; }
 };
 
 // Phases of the model's work, reported to an observer (the application maps them to PETSc log
@@ -101,12 +104,30 @@ struct PhaseObserver {
   virtual ~PhaseObserver() = default;
 };
 
+// Reductions over the ranks that share a run (the application provides them on many ranks):
+// the decisions every rank must take alike (when to rebuild the neighbour list, its skin and
+// image range, the planes that cut a body).
+struct Collective {
+  virtual void max(double* values, int n) = 0;
+  virtual void bit_or(int* values, int n) = 0;
+  virtual ~Collective() = default;
+};
+
+// Changes of the pairs in grace (lower id, higher id, crossed planes) that a rank decided: the
+// pairs opened by the elements whose body centre it owns, and the graces ended of pairs whose
+// lower-id particle it owns. Every rank applies everyone's, so all hold the same set.
+struct GraceChanges {
+  std::vector<std::array<int, 3>> ended, opened;
+};
+
 class HydroModel {
  public:
   HydroModel(std::vector<MaterialModel> materials, ModelSettings settings, MirrorImages mirrors);
 
   // Receives begin/end of each phase (nullptr: none). Not owned.
   void set_phase_observer(PhaseObserver* observer) { observer_ = observer; }
+  // Reductions over ranks (nullptr: one rank). Not owned.
+  void set_collective(Collective* collective) { collective_ = collective; }
 
   // Xdot = f(X) for the particles of view (state blocks of state::block doubles).
   // Returns false on numerical trouble (see trouble()); Xdot is then finite but meaningless.
@@ -171,6 +192,11 @@ class HydroModel {
   // The pairs in grace as (lower id, higher id, crossed planes), sorted, and back (restart).
   std::vector<std::array<int, 3>> grace_pairs() const;
   void restore_grace(const std::vector<std::array<int, 3>>& pairs);
+  // Many ranks: this rank's grace decisions since the last call, and the set made the same on
+  // every rank from everyone's (in rank order). Pairs that only ghosts here decided are
+  // replaced by their owners' decisions.
+  GraceChanges take_grace_changes();
+  void apply_grace_changes(const GraceChanges& all);
 
  private:
   bool prepare(const ParticleView& view, const double* X);  // thermo, images, neighbour list
@@ -286,6 +312,15 @@ class HydroModel {
   std::size_t characteristic_particle_ = 0;
   Trouble trouble_;
   PhaseObserver* observer_ = nullptr;
+  Collective* collective_ = nullptr;
+  // Many ranks: the grace set as last agreed, and this rank's decisions since.
+  std::unordered_set<PairKey, PairKeyHash> grace_agreed_;
+  GraceChanges grace_changes_;
+  bool owns_lower(const ParticleView& view, const PairKey& key) const {
+    return key.lo < static_cast<int>(local_of_id_.size()) && local_of_id_[key.lo] >= 0 &&
+           view.is_owned(static_cast<std::size_t>(local_of_id_[key.lo]));
+  }
+  void end_grace_of(const ParticleView& view, const PairKey& key);
   struct PhaseScope {
     PhaseObserver* observer;
     Phase phase;

@@ -43,7 +43,7 @@ inline double stretch_inertia(double mass, double h0) { return 0.6 * mass * h0 *
 
 // Read-only view of the particle constants (swarm fields or plain arrays).
 struct ParticleView {
-  std::size_t n = 0;          // particles owned here
+  std::size_t n = 0;          // particles here (owned, and ghosts on many ranks)
   const double* mass = nullptr;
   const double* h0 = nullptr; // reference radius
   const int* material = nullptr;
@@ -53,6 +53,10 @@ struct ParticleView {
   // Element connectivity by global id, 8 per particle: the corners of the element whose body
   // centre this particle is (flag::has_element), -1 otherwise. Ids survive deletion and migration.
   const int* corners = nullptr;
+  // On many ranks the model works on the particles a rank owns and the ghosts around them
+  // (sorted by id): owned[i] != 0 for an owned particle. nullptr: all are owned.
+  const char* owned = nullptr;
+  bool is_owned(std::size_t i) const { return !owned || owned[i]; }
 };
 
 }  // namespace kessler

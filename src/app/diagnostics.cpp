@@ -10,9 +10,11 @@ namespace kessler {
 PetscErrorCode DescribeParticle(AppCtx* ctx, std::size_t i, std::string* text) {
   PetscFunctionBeginUser;
   std::ostringstream s;
-  if (ctx->fields_held && i < ctx->view.n) {
-    const int body = ctx->view.body[i];
-    s << "particle id " << ctx->view.id[i] << " (body '" << ctx->config.body_names.at(body) << "')";
+  // i is a row of the model's view: the swarm's on one rank, owned and ghosts on many.
+  const ParticleView& v = ctx->halo.active ? ctx->halo.view : ctx->view;
+  if ((ctx->fields_held || ctx->halo.active) && i < v.n) {
+    const int body = v.body[i];
+    s << "particle id " << v.id[i] << " (body '" << ctx->config.body_names.at(body) << "')";
   } else {
     s << "local particle " << i;
   }
@@ -23,25 +25,36 @@ PetscErrorCode DescribeParticle(AppCtx* ctx, std::size_t i, std::string* text) {
 static PetscErrorCode WriteParticleFrameUnlogged(AppCtx* ctx, double time, long step) {
   PetscFunctionBeginUser;
   PetscCall(HoldConstantFields(ctx));
-  const ParticleView& v = ctx->view;
-  const std::size_t n = v.n;
-  const PetscScalar* x;
-  PetscCall(VecGetArrayRead(ctx->X, &x));
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(ctx->X, &u));
+  const ParticleView* view;
+  double* x;
+  PetscCall(ModelState(ctx, u, &view, &x));
+  const ParticleView& v = *view;
+  // The owned rows, in id order on many ranks (swarm order on one).
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < v.n; ++i)
+    if (v.is_owned(i)) rows.push_back(i);
+  const std::size_t n = rows.size();
   ctx->model->evaluate_thermo(v, x);
   const HydroModel::Thermo& th = ctx->model->thermo();
   std::vector<double> pos(3 * n), vel(3 * n), rho(n), P(n), T(n), e(n);
   std::vector<long long> id(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  std::vector<int> material(n), body(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = rows[k];
     const PetscScalar* b = x + i * state::block;
     for (int d = 0; d < 3; ++d) {
-      pos[3 * i + d] = b[state::c + d];
-      vel[3 * i + d] = b[state::p + d] / v.mass[i] * units::velocity_to_km_per_s;
+      pos[3 * k + d] = b[state::c + d];
+      vel[3 * k + d] = b[state::p + d] / v.mass[i] * units::velocity_to_km_per_s;
     }
-    rho[i] = th.density[i];
-    P[i] = th.pressure[i] * units::pressure_to_GPa;
-    T[i] = th.temperature[i];
-    e[i] = th.specific_energy[i] * units::specific_energy_to_J_per_kg;
-    id[i] = v.id[i];
+    rho[k] = th.density[i];
+    P[k] = th.pressure[i] * units::pressure_to_GPa;
+    T[k] = th.temperature[i];
+    e[k] = th.specific_energy[i] * units::specific_energy_to_J_per_kg;
+    id[k] = v.id[i];
+    material[k] = v.material[i];
+    body[k] = v.body[i];
   }
   // Strength output where the scene has elements.
   HydroModel::ElementFields ef;
@@ -49,9 +62,14 @@ static PetscErrorCode WriteParticleFrameUnlogged(AppCtx* ctx, double time, long 
   for (const auto& b : ctx->config.bodies) strength = strength || b.strength;
   if (strength) {
     ef = ctx->model->element_fields(v, x);
+    for (auto* f : {&ef.plastic_strain, &ef.damage, &ef.equivalent_stress, &ef.intact}) {
+      std::vector<double> owned(n);
+      for (std::size_t k = 0; k < n; ++k) owned[k] = (*f)[rows[k]];
+      f->swap(owned);
+    }
     for (auto& s : ef.equivalent_stress) s *= units::pressure_to_GPa;
   }
-  PetscCall(VecRestoreArrayRead(ctx->X, &x));
+  PetscCall(VecRestoreArrayRead(ctx->X, &u));
   ParticleFrame f;
   f.time_us = time;
   f.step = step;
@@ -62,8 +80,8 @@ static PetscErrorCode WriteParticleFrameUnlogged(AppCtx* ctx, double time, long 
   f.pressure_GPa = P.data();
   f.temperature_K = T.data();
   f.specific_energy_J_kg = e.data();
-  f.material = v.material;
-  f.body = v.body;
+  f.material = material.data();
+  f.body = body.data();
   f.id = id.data();
   if (strength) {
     f.extra_scalars = {{"effective_plastic_strain", ef.plastic_strain.data()},
@@ -80,7 +98,8 @@ static PetscErrorCode RecordHistoryUnlogged(AppCtx* ctx, double time, long step,
   PetscCall(HoldConstantFields(ctx));
   const PetscScalar* x;
   PetscCall(VecGetArrayRead(ctx->X, &x));
-  const EnergyBalance b = ctx->model->balance(ctx->view, x);
+  EnergyBalance b;
+  PetscCall(GlobalBalance(ctx, x, &b));
   PetscCall(VecRestoreArrayRead(ctx->X, &x));
   const double error = b.total() + ctx->removed_energy - ctx->initial.total();
   ctx->max_energy_error = std::max(ctx->max_energy_error, std::abs(error));
@@ -172,6 +191,7 @@ PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step) {
   PetscCall(TimeStepperName(ctx->ts, &scheme));
   PetscInt n;
   PetscCall(LocalParticleCount(ctx, &n));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &n, 1, MPIU_INT, MPI_SUM, ctx->comm));
   // Which criteria failed the elements of each body: "failed_<body>_<criterion>", and a line per
   // body that has failures.
   std::vector<std::pair<std::string, double>> failures;

@@ -17,6 +17,9 @@ PetscErrorCode RegisterLogEvents(AppCtx* ctx) {
   PetscCall(PetscLogEventRegister("KesElemUpdate", id, &ev.phase[static_cast<int>(Phase::element_update)]));
   PetscCall(PetscLogEventRegister("KesOutput", id, &ev.output));
   PetscCall(PetscLogEventRegister("KesHistory", id, &ev.history));
+  PetscCall(PetscLogEventRegister("KesHalo", id, &ev.halo));
+  PetscCall(PetscLogEventRegister("KesMigrate", id, &ev.migration));
+  PetscCall(PetscLogEventRegister("KesPartition", id, &ev.partition));
   ev.registered = true;
   if (ctx->model) ctx->model->set_phase_observer(&ev);
   PetscFunctionReturn(0);

@@ -92,7 +92,11 @@ PetscErrorCode CreateScene(AppCtx* ctx) {
                           model.materials()[spec.material].material.name.c_str(), r.particles, r.elements, r.mass,
                           spec.geometry.spacing, r.stretch, r.pressure * units::pressure_to_GPa));
   }
+  // Many ranks: every rank built the scene (cheaply, alike); rank 0 gives the particles to the
+  // decomposition, which sends them to their owners.
+  if (rank != 0) particles = ParticleSet{};
   PetscCall(CreateSwarm(ctx, particles));
+  PetscCall(Decompose(ctx, true));
   PetscFunctionReturn(0);
 }
 

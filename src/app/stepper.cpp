@@ -20,7 +20,12 @@ PetscErrorCode FormRHS(TS ts, PetscReal t, Vec U, Vec F, void* ptr) {
   PetscFunctionBeginUser;
   PetscCall(VecGetArrayRead(U, &u));
   PetscCall(VecGetArray(F, &f));
-  const bool ok = ctx->model->rhs(ctx->view, u, f);
+  const ParticleView* view;
+  double* x;
+  PetscCall(ModelState(ctx, u, &view, &x));
+  double* xdot = ctx->halo.active ? ctx->halo.Xdot.data() : f;
+  const bool ok = ctx->model->rhs(*view, x, xdot);
+  PetscCall(StoreOwnedRows(ctx, xdot, f));
   PetscCall(VecRestoreArray(F, &f));
   PetscCall(VecRestoreArrayRead(U, &u));
   ctx->rhs_evaluations++;
@@ -55,6 +60,42 @@ PetscErrorCode PreStep(TS ts) {
   PetscFunctionReturn(0);
 }
 
+// Many ranks: the update's counts, over all ranks, and the grace decisions made alike everywhere.
+PetscErrorCode ReduceElementUpdate(AppCtx* ctx, ElementUpdate* up) {
+  PetscFunctionBeginUser;
+  const std::size_t bodies = ctx->config.bodies.size();
+  up->failed.resize(bodies, {});
+  std::vector<double> v{up->plastic_work, up->damage_energy, static_cast<double>(up->eroded),
+                        static_cast<double>(up->changed() ? 1 : 0)};
+  for (const auto& b : up->failed)
+    for (int k = 0; k < failure_mode_count; ++k) v.push_back(static_cast<double>(b[k]));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_SUM, ctx->comm));
+  up->plastic_work = v[0];
+  up->damage_energy = v[1];
+  up->eroded = static_cast<std::size_t>(v[2]);
+  up->ghosts_changed = v[3] > 0;
+  for (std::size_t b = 0; b < bodies; ++b)
+    for (int k = 0; k < failure_mode_count; ++k) up->failed[b][k] = static_cast<std::size_t>(v[4 + b * failure_mode_count + k]);
+  // Grace: everyone's decisions, in rank order (ended, then opened, as triples).
+  const GraceChanges mine = ctx->model->take_grace_changes();
+  GraceChanges all;
+  for (int which = 0; which < 2; ++which) {
+    const auto& list = which == 0 ? mine.ended : mine.opened;
+    auto& out = which == 0 ? all.ended : all.opened;
+    std::vector<int> flat;
+    for (const auto& p : list) flat.insert(flat.end(), p.begin(), p.end());
+    int count = static_cast<int>(flat.size());
+    std::vector<int> counts(ctx->halo.size), displs(ctx->halo.size, 0);
+    PetscCallMPI(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, ctx->comm));
+    for (int q = 1; q < ctx->halo.size; ++q) displs[q] = displs[q - 1] + counts[q - 1];
+    std::vector<int> gathered(static_cast<std::size_t>(displs.back() + counts.back()));
+    PetscCallMPI(MPI_Allgatherv(flat.data(), count, MPI_INT, gathered.data(), counts.data(), displs.data(), MPI_INT, ctx->comm));
+    for (std::size_t k = 0; k + 2 < gathered.size(); k += 3) out.push_back({gathered[k], gathered[k + 1], gathered[k + 2]});
+  }
+  ctx->model->apply_grace_changes(all);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode StopRun(AppCtx* ctx, TS ts, const std::string& message) {
   PetscFunctionBeginUser;
   if (!ctx->trouble) {
@@ -74,9 +115,12 @@ PetscErrorCode PostStep(TS ts) {
   PetscCall(TSGetTime(ts, &t));
   PetscCall(TSGetTimeStep(ts, &dt));
   PetscCall(TSGetStepNumber(ts, &step));
-  ctx->particle_steps += static_cast<double>(ctx->view.n);
-  if (ctx->trouble) {
-    PetscCall(StopRun(ctx, ts, ctx->trouble_message));
+  ctx->particle_steps += static_cast<double>(ctx->halo.active ? ctx->halo.n_total : ctx->view.n);
+  // All ranks stop together, with the message of the lowest rank in trouble.
+  std::string message = ctx->trouble_message;
+  if (AgreeMessage(ctx->comm, ctx->trouble, &message)) {
+    ctx->trouble = false;
+    PetscCall(StopRun(ctx, ts, message));
     PetscFunctionReturn(0);
   }
   {
@@ -86,8 +130,13 @@ PetscErrorCode PostStep(TS ts) {
     PetscScalar* u;
     PetscCall(TSGetSolution(ts, &U));
     PetscCall(VecGetArray(U, &u));
-    const ElementUpdate up = ctx->model->update_elements(ctx->view, u, dt);
+    const ParticleView* view;
+    double* x;
+    PetscCall(ModelState(ctx, u, &view, &x));
+    ElementUpdate up = ctx->model->update_elements(*view, x, dt);
+    PetscCall(StoreOwnedRows(ctx, x, u));
     PetscCall(VecRestoreArray(U, &u));
+    if (ctx->halo.active) PetscCall(ReduceElementUpdate(ctx, &up));
     ctx->plastic_work += up.plastic_work;
     ctx->damage_energy += up.damage_energy;
     ctx->eroded_elements += static_cast<long>(up.eroded);
@@ -97,11 +146,14 @@ PetscErrorCode PostStep(TS ts) {
     if (up.changed()) PetscCall(TSRestartStep(ts));
   }
   // The next step follows from the stage evaluations of this one (no extra RHS pass).
+  const double local_min_time = ctx->stage_min_time;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ctx->stage_min_time, 1, MPI_DOUBLE, MPI_MIN, ctx->comm));
   const double stable = ctx->config.cfl * ctx->stage_min_time;
   ctx->next_dt = ctx->config.dt_fixed > 0 ? ctx->config.dt_fixed : stable;
   if (ctx->config.dt_fixed == 0 && stable < ctx->config.dt_min) {
     std::string who;
     PetscCall(DescribeParticle(ctx, ctx->model->characteristic_particle(), &who));
+    AgreeMessage(ctx->comm, local_min_time == ctx->stage_min_time, &who);
     std::ostringstream s;
     s << "dt collapse at t = " << t << " us (step " << step << "): stable step " << stable << " us is below -kessler_dt_min "
       << ctx->config.dt_min << " us, limited by " << who;
@@ -119,6 +171,16 @@ PetscErrorCode PostStep(TS ts) {
     ctx->checkpoint_due = true;
     PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
   }
+  if (ctx->halo.active) {
+    // Many ranks: migrate and rebuild the halo before it could miss a neighbour, and balance.
+    bool due;
+    PetscCall(CheckHalo(ctx, ctx->next_dt, &due));
+    const long interval = ctx->config.balance_interval;
+    if (due || (interval > 0 && step - ctx->halo.balanced_step >= interval)) {
+      ctx->decompose_due = true;
+      PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+    }
+  }
   if (ctx->config.rezone_interval > 0 && step % ctx->config.rezone_interval == 0) {
     // Deletion changes the Vec size: end the segment, rezone, continue.
     ctx->rezone_due = true;
@@ -135,6 +197,7 @@ PetscErrorCode InitialStep(AppCtx* ctx) {
   PetscReal t;
   PetscCall(TSGetTime(ctx->ts, &t));
   PetscCall(FormRHS(ctx->ts, t, ctx->X, ctx->work, ctx));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ctx->stage_min_time, 1, MPI_DOUBLE, MPI_MIN, ctx->comm));
   ctx->next_dt = ctx->config.dt_fixed > 0 ? ctx->config.dt_fixed : ctx->config.cfl * ctx->stage_min_time;
   PetscFunctionReturn(0);
 }
@@ -160,14 +223,17 @@ PetscErrorCode Rezone(AppCtx* ctx, double t, long step) {
   if (total == 0) PetscFunctionReturn(0);
   // The energy the deleted particles take away stays in the balance as "removed".
   PetscCall(HoldConstantFields(ctx));
+  EnergyBalance b;
   PetscCall(VecGetArrayRead(ctx->X, &x));
-  const double before = ctx->model->balance(ctx->view, x).total();
+  PetscCall(GlobalBalance(ctx, x, &b));
   PetscCall(VecRestoreArrayRead(ctx->X, &x));
+  const double before = b.total();
   PetscCall(RemoveParticles(ctx, remove));
   PetscCall(HoldConstantFields(ctx));
   PetscCall(VecGetArrayRead(ctx->X, &x));
-  const double after = ctx->model->balance(ctx->view, x).total();
+  PetscCall(GlobalBalance(ctx, x, &b));
   PetscCall(VecRestoreArrayRead(ctx->X, &x));
+  const double after = b.total();
   ctx->removed_energy += before - after;
   PetscCall(PetscPrintf(ctx->comm, "kessler: rezoning at t = %g us (step %ld) deleted %ld particles (%.6g J)\n", t, step,
                         total, (before - after) * units::energy_to_J));
@@ -239,7 +305,7 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
     {
       const PetscScalar* x;
       PetscCall(VecGetArrayRead(ctx->X, &x));
-      ctx->initial = ctx->model->balance(ctx->view, x);
+      PetscCall(GlobalBalance(ctx, x, &ctx->initial));
       PetscCall(VecRestoreArrayRead(ctx->X, &x));
     }
     ctx->last_entropy = ctx->initial.entropy;
@@ -298,6 +364,10 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
     if (!done && ctx->rezone_due) {
       ctx->rezone_due = false;
       PetscCall(Rezone(ctx, t, step));
+    }
+    if (!done && ctx->decompose_due) {
+      ctx->decompose_due = false;
+      PetscCall(Decompose(ctx, false));
     }
   }
   PetscCall(ReportProgress(ctx, t, step, true));

@@ -23,6 +23,8 @@ PetscErrorCode CreateSwarm(AppCtx* ctx, const ParticleSet& particles) {
   PetscCall(DMSwarmRegisterPetscDatatypeField(sw, "flags", 1, PETSC_INT));
   PetscCall(DMSwarmRegisterPetscDatatypeField(sw, "gid", 1, PETSC_INT));
   PetscCall(DMSwarmRegisterPetscDatatypeField(sw, "corners", 8, PETSC_INT));
+  // Where the particle was, and its radius, when the neighbour list was built (many ranks).
+  PetscCall(DMSwarmRegisterPetscDatatypeField(sw, "list_ref", 4, PETSC_REAL));
   PetscCall(DMSwarmFinalizeFieldRegister(sw));
   const PetscInt n = static_cast<PetscInt>(particles.size());
   PetscCall(DMSwarmSetLocalSizes(sw, n, 16));
@@ -95,17 +97,15 @@ PetscErrorCode ReleaseConstantFields(AppCtx* ctx) {
   PetscFunctionReturn(0);
 }
 
-// Delete particles between steps (rezoning now, migration later): the resize recipe of a
+// Change the points between steps (deletion, migration): the resize recipe of a
 // swarm-field state Vec under TS (TSReset, new Vec, cleared DM vectors, TSRestartStep).
-PetscErrorCode RemoveParticles(AppCtx* ctx, const std::vector<char>& remove) {
+PetscErrorCode ResizeSwarm(AppCtx* ctx, const std::function<PetscErrorCode()>& change) {
   PetscFunctionBeginUser;
   PetscCall(ReleaseConstantFields(ctx));
   if (ctx->ts) PetscCall(TSReset(ctx->ts));
   PetscCall(DMSwarmDestroyGlobalVectorFromField(ctx->swarm, "state", &ctx->X));
   PetscCall(VecDestroy(&ctx->work));
-  // Remove from the back: DMSwarmRemovePointAtIndex moves the last point into the hole.
-  for (PetscInt i = static_cast<PetscInt>(remove.size()) - 1; i >= 0; --i)
-    if (remove[i]) PetscCall(DMSwarmRemovePointAtIndex(ctx->swarm, i));
+  PetscCall(change());
   PetscCall(DMSwarmCreateGlobalVectorFromField(ctx->swarm, "state", &ctx->X));
   ctx->model->invalidate_neighbours();
   if (ctx->ts) {
@@ -118,6 +118,20 @@ PetscErrorCode RemoveParticles(AppCtx* ctx, const std::vector<char>& remove) {
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode RemoveParticles(AppCtx* ctx, const std::vector<char>& remove) {
+  PetscFunctionBeginUser;
+  PetscCall(ResizeSwarm(ctx, [&]() -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    // Remove from the back: DMSwarmRemovePointAtIndex moves the last point into the hole.
+    for (PetscInt i = static_cast<PetscInt>(remove.size()) - 1; i >= 0; --i)
+      if (remove[i]) PetscCall(DMSwarmRemovePointAtIndex(ctx->swarm, i));
+    PetscFunctionReturn(0);
+  }));
+  // Many ranks: the ghosts of the deleted particles go too.
+  if (ctx->halo.active) PetscCall(Decompose(ctx, false));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DestroyApp(AppCtx* ctx) {
   PetscFunctionBeginUser;
   PetscCall(ReleaseConstantFields(ctx));
@@ -125,6 +139,7 @@ PetscErrorCode DestroyApp(AppCtx* ctx) {
   PetscCall(VecDestroy(&ctx->work));
   if (ctx->X) PetscCall(DMSwarmDestroyGlobalVectorFromField(ctx->swarm, "state", &ctx->X));
   PetscCall(DMDestroy(&ctx->swarm));
+  PetscCall(DestroyHalo(ctx));
   ctx->particle_output.reset();
   ctx->history.reset();
   PetscFunctionReturn(0);

@@ -34,11 +34,16 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       received[k] += mirrors_.images_sharing(view.flags[k]) * released * in.mass[a] / msum;
     }
   };
+  ElementUpdate ghost_tally;  // the elements of ghost body centres
   for (std::size_t e = 0; e < view.n; ++e) {
     if (!gather_element(view, X, e, in)) continue;
     const MaterialModel& mm = materials_[view.material[e]];
     if (!mm.yield) continue;
     double* s = X + e * state::block;
+    // Every element whose particles are all here is updated (its released energy reaches owned
+    // particles), but only the owner of its body centre counts it and reports its grace.
+    const bool owned = view.is_owned(e);
+    ElementUpdate& tally = owned ? out : ghost_tally;
     const ElementResult before = respond(view, e, in);
     const double W0 = before.deviatoric_energy + before.volumetric_energy;
     if (eroded(in.internal.d, in.internal.D)) {
@@ -59,10 +64,10 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       }
       const double released = W0 - contact / weight;
       release_to_particles(released);
-      out.damage_energy += weight * released;
+      tally.damage_energy += weight * released;
       s[state::bond] = 0;
       if (settings_.bonded) limbo_[e] = 0;
-      out.released++;
+      tally.released++;
       bonds_changed_ = true;
       continue;
     }
@@ -130,13 +135,13 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     const unsigned modes = damaged ? failure_none : failure_modes(mm.failure, fs);
     if (modes != failure_none) {
       const std::size_t b = static_cast<std::size_t>(view.body[e]);
-      if (out.failed.size() <= b) out.failed.resize(b + 1, {});
+      if (tally.failed.size() <= b) tally.failed.resize(b + 1, {});
       for (int k = 0; k < failure_mode_count; ++k)
-        if (modes & (1u << k)) out.failed[b][k]++;
+        if (modes & (1u << k)) tally.failed[b][k]++;
     }
     if (damaged || modes != failure_none) {
       advance_damage(next.d, next.D, mm.failure.omega);
-      out.damaging++;
+      tally.damaging++;
       erodes = eroded(next.d, next.D);
       if (erodes && settings_.bonded) {
         freed.resize(view.n, 0);
@@ -169,13 +174,15 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       // their particles separate, so no contact energy appears. (Waiting for a step that can pay
       // left elements crushed at d = 0.9 inside the lattice, with the lattice's contact off.)
       for (const PairKey& key : opened_pairs) grace_.insert(key);
-      out.graced += opened_pairs.size();
+      if (collective_ && owned)
+        for (const PairKey& key : opened_pairs) grace_changes_.opened.push_back({key.lo, key.hi, key.crossed});
+      tally.graced += opened_pairs.size();
       opened = 0;
     }
     remember_response(e, after, r1);  // after.internal is the final next
-    if (next.plastic_strain != in.internal.plastic_strain) out.yielded++;
+    if (next.plastic_strain != in.internal.plastic_strain) tally.yielded++;
     if (erodes) {
-      out.eroded++;
+      tally.eroded++;
       if (settings_.bonded) {
         for (int a = 0; a < 9; ++a) held_[in.nodes[a]]--;
         limbo_[e] = 1;
@@ -193,8 +200,8 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       const ElementResult rp = respond(view, e, plastic_only);
       plastic_part = std::clamp(W0 - (rp.deviatoric_energy + rp.volumetric_energy), 0.0, released);
     }
-    out.plastic_work += weight * plastic_part;
-    out.damage_energy += weight * (released - plastic_part) - opened;
+    tally.plastic_work += weight * plastic_part;
+    tally.damage_energy += weight * (released - plastic_part) - opened;
     released -= opened / weight;
     if (released > 0) release_to_particles(released);
     // Write back the element variables.
@@ -209,6 +216,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     s[state::deviatoric_damage] = next.d;
     s[state::normal_damage] = next.D;
   }
+  out.ghosts_changed = ghost_tally.changed();
   // Into entropy, once per particle: u(rho, s_new) = u(rho, s) + received / m exactly.
   for (std::size_t k = 0; k < view.n; ++k) {
     if (!(received[k] > 0)) continue;
@@ -254,6 +262,8 @@ std::vector<std::array<int, 3>> HydroModel::grace_pairs() const {
 void HydroModel::restore_grace(const std::vector<std::array<int, 3>>& pairs) {
   grace_.clear();
   for (const auto& p : pairs) grace_.insert(PairKey{p[0], p[1], p[2]});
+  grace_agreed_ = grace_;
+  grace_changes_ = GraceChanges{};
   bonds_changed_ = true;  // the pairs are bound again at the next evaluation
 }
 
@@ -261,9 +271,28 @@ void HydroModel::end_grace(const ParticleView& view) {
   for (const std::size_t p : grace_listed_) {
     const ListedPair q = listed_pair(p);
     // Out of contact: the pair has no contact energy, so letting it interact again adds none.
-    if (!(weighted_contact_energy(view, q) > 0) && grace_.erase(pair_key(view, q.i, q.partner, q.crossed)))
+    const PairKey key = pair_key(view, q.i, q.partner, q.crossed);
+    if (!(weighted_contact_energy(view, q) > 0) && grace_.erase(key)) {
       bonds_changed_ = true;
+      if (collective_ && owns_lower(view, key)) grace_changes_.ended.push_back({key.lo, key.hi, key.crossed});
+    }
   }
+}
+
+GraceChanges HydroModel::take_grace_changes() {
+  GraceChanges out;
+  std::swap(out, grace_changes_);
+  return out;
+}
+
+void HydroModel::apply_grace_changes(const GraceChanges& all) {
+  // From the set last agreed: what this rank decided for pairs of others is dropped.
+  decltype(grace_) agreed = grace_agreed_;
+  for (const auto& p : all.ended) agreed.erase(PairKey{p[0], p[1], p[2]});
+  for (const auto& p : all.opened) agreed.insert(PairKey{p[0], p[1], p[2]});
+  if (agreed != grace_) bonds_changed_ = true;
+  grace_ = agreed;
+  grace_agreed_ = std::move(agreed);
 }
 
 double HydroModel::unbound_contact_energy(const ParticleView& view, const std::array<int, 9>& nodes,

@@ -54,21 +54,23 @@ bool HydroModel::evaluate_thermo(const ParticleView& view, const double* X) {
       vel_[3 * i + d] = x[state::p + d] / m;
     }
     double F = x[state::stretch];
+    // A ghost's trouble is its owner's to report.
+    const bool owned = view.is_owned(i);
     for (int k = 0; k < state::block; ++k)
       if (!std::isfinite(x[k])) {
-        flag_trouble(i, "non-finite state", x[k]);
+        if (owned) flag_trouble(i, "non-finite state", x[k]);
         break;
       }
     if (thermo_inputs_[2 * i] == F && thermo_inputs_[2 * i + 1] == x[state::entropy]) continue;
     thermo_inputs_[2 * i] = std::numeric_limits<double>::quiet_NaN();
     if (!(F > 0)) {
-      flag_trouble(i, "stretch F <= 0", F);
+      if (owned) flag_trouble(i, "stretch F <= 0", F);
       F = 1;
     }
     double rho = m / (reference_volume(h0) * F * F * F);
     bool clean = std::isfinite(x[state::entropy]) && F == x[state::stretch];
     if (rho < mm.eos->min_density() || rho > mm.eos->max_density()) {
-      flag_trouble(i, "density outside the EOS range", rho);
+      if (owned) flag_trouble(i, "density outside the EOS range", rho);
       rho = std::clamp(rho, mm.eos->min_density(), mm.eos->max_density());
       clean = false;
     }
@@ -127,23 +129,28 @@ void HydroModel::update_list(const ParticleView& view, const double* X) {
   const std::size_t n = view.n;
   const double xi_reach = std::max(1.0, settings_.pair.contact_xi);
   bool rebuild = !list_valid_ || list_h_.size() != n;
+  // Largest displacement and growth since the build (squared displacement), and whether a
+  // rebuild is due anyway: over all ranks, so that all rebuild together.
+  double moved[3] = {rebuild ? 1.0 : 0.0, 0, 0};
   if (!rebuild) {
-    double max_disp2 = 0, max_growth = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const double dx = xyz_[3 * i] - list_xyz_[3 * i], dy = xyz_[3 * i + 1] - list_xyz_[3 * i + 1],
                    dz = xyz_[3 * i + 2] - list_xyz_[3 * i + 2];
-      max_disp2 = std::max(max_disp2, dx * dx + dy * dy + dz * dz);
-      max_growth = std::max(max_growth, side_[i].h - list_h_[i]);
+      moved[1] = std::max(moved[1], dx * dx + dy * dy + dz * dz);
+      moved[2] = std::max(moved[2], side_[i].h - list_h_[i]);
     }
-    // A pair can enter range only if the two particles closed in or grew by the skin.
-    rebuild = 2 * std::sqrt(max_disp2) + 2 * xi_reach * max_growth >= skin_;
   }
+  if (collective_) collective_->max(moved, 3);
+  // A pair can enter range only if the two particles closed in or grew by the skin.
+  rebuild = moved[0] > 0 || 2 * std::sqrt(moved[1]) + 2 * xi_reach * moved[2] >= skin_;
   if (rebuild) {
-    double max_h0 = 0, max_reach = 0;
+    double largest[2] = {0, 0};  // reference radius, reach
     for (std::size_t i = 0; i < n; ++i) {
-      max_h0 = std::max(max_h0, view.h0[i]);
-      max_reach = std::max(max_reach, xi_reach * side_[i].h);
+      largest[0] = std::max(largest[0], view.h0[i]);
+      largest[1] = std::max(largest[1], xi_reach * side_[i].h);
     }
+    if (collective_) collective_->max(largest, 2);
+    const double max_h0 = largest[0], max_reach = largest[1];
     skin_ = settings_.skin * max_h0;
     mirrors_.select(xyz_.data(), n, view.flags, 2 * max_reach + skin_);
     list_xyz_.assign(xyz_.begin(), xyz_.begin() + 3 * n);
@@ -232,8 +239,14 @@ void HydroModel::mark_bound_pairs(const ParticleView& view, const double* X) {
   }
   int bodies = 0;
   for (std::size_t i = 0; i < n_real_; ++i) bodies = std::max(bodies, view.body[i] + 1);
+  if (collective_) {
+    double b = bodies;
+    collective_->max(&b, 1);
+    bodies = static_cast<int>(b);
+  }
   body_planes_.assign(static_cast<std::size_t>(bodies), 0);
   for (std::size_t i = 0; i < n_real_; ++i) body_planes_[view.body[i]] |= view.flags[i] >> flag::on_plane_shift & 0x3f;
+  if (collective_ && bodies > 0) collective_->bit_or(body_planes_.data(), bodies);
   // Pairs in grace that are not listed have separated beyond reach: their grace ends here.
   decltype(grace_) listed_grace;
   auto in_grace = [&](int i, int j, int crossed_planes, std::size_t p) {
@@ -251,6 +264,22 @@ void HydroModel::mark_bound_pairs(const ParticleView& view, const double* X) {
     if (in_grace(q.i, q.partner, q.crossed, p)) bound = 1;
   }
   const auto& src = mirrors_.source();
+  if (listed_grace.size() != grace_.size()) {
+    // An unlisted pair in grace has separated beyond reach if its lower-id particle is owned
+    // here (its owner lists what one rank would) or both its particles are here; else it
+    // stays, as its owner decides.
+    for (const PairKey& key : grace_) {
+      if (listed_grace.count(key)) continue;
+      const bool here = key.lo < static_cast<int>(local_of_id_.size()) && key.hi < static_cast<int>(local_of_id_.size()) &&
+                        local_of_id_[key.lo] >= 0 && local_of_id_[key.hi] >= 0;
+      const bool owner = owns_lower(view, key);
+      if (!collective_ || owner || here) {
+        if (collective_ && owner) grace_changes_.ended.push_back({key.lo, key.hi, key.crossed});
+      } else {
+        listed_grace.insert(key);
+      }
+    }
+  }
   grace_.swap(listed_grace);
   // Per particle, the listed pairs it is in (real pairs q, then ghost pairs real.size() + q, by
   // their real particle and by the image's source): what a release of its element unbinds.
@@ -517,7 +546,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     t = std::min(t, 0.5 / std::sqrt(k_stretch / M));
     if (in_element_[i])
       t = std::min(t, 0.5 / std::sqrt(4.0 / 3.0 * element_stiffness_[i] / m + (k_stretch + stretch_stiffness_[i]) / M));
-    if (t < tmin) {
+    if (t < tmin && view.is_owned(i)) {  // a ghost lacks the neighbours beyond the halo
       tmin = t;
       imin = i;
     }
@@ -536,13 +565,15 @@ EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
     if (real_j) contact_energy_[j] += 0.5 * r.contact_energy;
   });
   EnergyBalance b;
-  b.particles = n;
-  for_each_element(view, X, [&](const std::array<int, 9>&, const ElementResult& r) {
+  for_each_element(view, X, [&](const std::array<int, 9>& nodes, const ElementResult& r) {
+    if (!view.is_owned(static_cast<std::size_t>(nodes[8]))) return;  // its owner counts it
     // Each element stands for its mirror images too: counted like a particle off every plane.
     b.elastic += mirrors_.multiplicity(0) * (r.deviatoric_energy + r.volumetric_energy);
     b.elements++;
   });
   for (std::size_t i = 0; i < n; ++i) {
+    if (!view.is_owned(i)) continue;
+    b.particles++;
     const double* x = X + i * state::block;
     const double w = mirrors_.multiplicity(view.flags[i]);
     const double m = view.mass[i], M = stretch_inertia(m, view.h0[i]);
@@ -566,6 +597,7 @@ HydroModel::Overlap HydroModel::max_body_overlap(const ParticleView& view, const
   // Pairs within one body may start pressed together (a pressurized body in equilibrium).
   auto check = [&](int i, int j, std::size_t report_j) {
     if (view.body[i] == view.body[report_j]) return;
+    if (!view.is_owned(static_cast<std::size_t>(i)) && !view.is_owned(report_j)) return;
     const double dx = xyz_[3 * i] - xyz_[3 * j], dy = xyz_[3 * i + 1] - xyz_[3 * j + 1],
                  dz = xyz_[3 * i + 2] - xyz_[3 * j + 2];
     const double reach = side_[i].h + side_[j].h;

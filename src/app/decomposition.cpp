@@ -1,0 +1,548 @@
+// Decomposition over MPI ranks: background cells partitioned by METIS, particles migrated to the
+// owners of their cells (DMSwarmMigrate, BASIC), and a halo of ghosts filled through a PetscSF.
+//
+// Every rank evaluates the model on its owned particles and the ghosts within `depth` of them,
+// in one array sorted by id: a pair or element between two ranks is evaluated on both, and each
+// keeps what it owns, so no force has to be sent back and each rank sums as one rank would. The
+// depth covers what the once-per-step element update of an owned particle reads: its elements
+// (corners within 2 E, E the largest centre-corner distance), their particles' elements and
+// pairs (4 E + R, R the pair listing range), and the drift allowed before the halo is rebuilt.
+#include <metis.h>
+#include <petscsf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include "kessler/app.hpp"
+
+namespace kessler {
+
+namespace {
+
+struct MpiCollective : Collective {
+  MPI_Comm comm;
+  explicit MpiCollective(MPI_Comm c) : comm(c) {}
+  void max(double* values, int n) override { MPI_Allreduce(MPI_IN_PLACE, values, n, MPI_DOUBLE, MPI_MAX, comm); }
+  void bit_or(int* values, int n) override { MPI_Allreduce(MPI_IN_PLACE, values, n, MPI_INT, MPI_BOR, comm); }
+};
+
+constexpr long long kCellOffset = 1LL << 20;  // cell coordinates in [-2^20, 2^20)
+
+long long cell_key(const Halo& h, const double* x) {
+  long long key = 0;
+  for (int d = 0; d < 3; ++d) {
+    long long c = static_cast<long long>(std::floor((x[d] - h.origin[d]) / h.cell_size)) + kCellOffset;
+    c = std::clamp(c, 0LL, 2 * kCellOffset - 1);
+    key = key << 21 | c;
+  }
+  return key;
+}
+
+long long neighbour_key(long long key, int dx, int dy, int dz) {
+  const long long mask = (1LL << 21) - 1;
+  long long c[3] = {key >> 42 & mask, key >> 21 & mask, key & mask};
+  c[0] += dx, c[1] += dy, c[2] += dz;
+  for (long long v : c)
+    if (v < 0 || v > mask) return -1;
+  return c[0] << 42 | c[1] << 21 | c[2];
+}
+
+// Reach, skin and the largest element's centre-corner distance E over the rows of the view.
+struct Ranges {
+  double reach = 0, skin = 0, element = 0;
+  double depth() const { return 4 * element + 2 * reach + skin; }  // 4E + R, R = 2 reach + skin
+};
+
+Ranges local_ranges(const HydroModel& model, const ParticleView& v, const double* X, bool owned_only) {
+  Ranges r;
+  const double xi = std::max(1.0, model.settings().pair.contact_xi);
+  double max_h0 = 0;
+  std::unordered_map<int, std::size_t> row;
+  if (v.corners) {
+    row.reserve(v.n);
+    for (std::size_t i = 0; i < v.n; ++i) row[v.id[i]] = i;
+  }
+  for (std::size_t i = 0; i < v.n; ++i) {
+    const double* x = X + i * state::block;
+    max_h0 = std::max(max_h0, v.h0[i]);
+    r.reach = std::max(r.reach, xi * v.h0[i] * x[state::stretch]);
+    if (!v.corners || !(v.flags[i] & flag::has_element) || x[state::bond] == 0) continue;
+    if (owned_only && !v.is_owned(i)) continue;
+    for (int a = 0; a < 8; ++a) {
+      const auto it = row.find(v.corners[8 * i + a]);
+      if (it == row.end()) continue;
+      const double* y = X + it->second * state::block;
+      double d2 = 0;
+      for (int d = 0; d < 3; ++d) d2 += (y[state::c + d] - x[state::c + d]) * (y[state::c + d] - x[state::c + d]);
+      r.element = std::max(r.element, std::sqrt(d2));
+    }
+  }
+  r.skin = model.settings().skin * max_h0;
+  return r;
+}
+
+Ranges global_ranges(MPI_Comm comm, const Ranges& local) {
+  double v[3] = {local.reach, local.skin, local.element};
+  MPI_Allreduce(MPI_IN_PLACE, v, 3, MPI_DOUBLE, MPI_MAX, comm);
+  return Ranges{v[0], v[1], v[2]};
+}
+
+// The work of a particle for the partition: its pairs and, for a body centre, its element.
+int particle_weight(const ParticleView& v, std::size_t i) {
+  return (v.corners && (v.flags[i] & flag::has_element)) ? 3 : 1;
+}
+
+// METIS over the occupied cells (26-neighbour graph), on rank 0; every rank gets the owners.
+PetscErrorCode PartitionCells(AppCtx* ctx, const std::vector<long long>& keys, const std::vector<double>& weight,
+                              std::vector<int>* owner, long* edge_cut) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  idx_t n = static_cast<idx_t>(keys.size());
+  owner->assign(keys.size(), 0);
+  long cut = 0;
+  if (h.rank == 0 && n > 0) {
+    std::vector<idx_t> xadj(1, 0), adjncy, vwgt(keys.size());
+    for (idx_t c = 0; c < n; ++c) {
+      vwgt[c] = std::max<idx_t>(1, static_cast<idx_t>(weight[c]));
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            if (!dx && !dy && !dz) continue;
+            const long long k = neighbour_key(keys[c], dx, dy, dz);
+            const auto it = std::lower_bound(keys.begin(), keys.end(), k);
+            if (k >= 0 && it != keys.end() && *it == k) adjncy.push_back(static_cast<idx_t>(it - keys.begin()));
+          }
+      xadj.push_back(static_cast<idx_t>(adjncy.size()));
+    }
+    idx_t ncon = 1, nparts = h.size, objval = 0;
+    std::vector<idx_t> part(keys.size(), 0);
+    int status = METIS_OK;
+    if (n >= nparts) {
+      idx_t options[METIS_NOPTIONS];
+      METIS_SetDefaultOptions(options);
+      options[METIS_OPTION_SEED] = 1;
+      status = METIS_PartGraphKway(&n, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr, nullptr, &nparts,
+                                   nullptr, nullptr, options, &objval, part.data());
+    } else {
+      for (idx_t c = 0; c < n; ++c) part[c] = c;  // fewer cells than ranks: one each
+    }
+    PetscCheck(status == METIS_OK, PETSC_COMM_SELF, PETSC_ERR_LIB, "METIS_PartGraphKway failed (status %d)", status);
+    for (idx_t c = 0; c < n; ++c) (*owner)[c] = static_cast<int>(part[c]);
+    cut = static_cast<long>(objval);
+  }
+  if (n > 0) PetscCallMPI(MPI_Bcast(owner->data(), static_cast<int>(n), MPI_INT, 0, ctx->comm));
+  PetscCallMPI(MPI_Bcast(&cut, 1, MPI_LONG, 0, ctx->comm));
+  *edge_cut = cut;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+bool AgreeMessage(MPI_Comm comm, bool mine, std::string* message) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  int first = mine ? rank : size;
+  MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, comm);
+  if (first == size) return false;
+  int len = rank == first ? static_cast<int>(message->size()) : 0;
+  MPI_Bcast(&len, 1, MPI_INT, first, comm);
+  message->resize(static_cast<std::size_t>(len));
+  MPI_Bcast(message->data(), len, MPI_CHAR, first, comm);
+  return true;
+}
+
+PetscErrorCode ModelState(AppCtx* ctx, const PetscScalar* u, const ParticleView** view, double** x) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  if (!h.active) {
+    *view = &ctx->view;
+    *x = const_cast<double*>(u);
+    PetscFunctionReturn(0);
+  }
+  if (ctx->log_events.registered) PetscCall(PetscLogEventBegin(ctx->log_events.halo, 0, 0, 0, 0));
+  constexpr int B = state::block;
+  for (std::size_t i = 0; i < h.n_owned; ++i)
+    std::copy(u + i * B, u + (i + 1) * B, h.X.data() + static_cast<std::size_t>(h.row_of_owned[i]) * B);
+  PetscCall(PetscSFBcastBegin(h.sf, h.state_type, u, h.X.data(), MPI_REPLACE));
+  PetscCall(PetscSFBcastEnd(h.sf, h.state_type, u, h.X.data(), MPI_REPLACE));
+  if (ctx->log_events.registered) PetscCall(PetscLogEventEnd(ctx->log_events.halo, 0, 0, 0, 0));
+  *view = &h.view;
+  *x = h.X.data();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StoreOwnedRows(AppCtx* ctx, const double* rows, PetscScalar* u) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  if (!h.active) {
+    if (rows != u) std::copy(rows, rows + ctx->view.n * state::block, u);
+    PetscFunctionReturn(0);
+  }
+  constexpr int B = state::block;
+  for (std::size_t i = 0; i < h.n_owned; ++i) {
+    const double* r = rows + static_cast<std::size_t>(h.row_of_owned[i]) * B;
+    std::copy(r, r + B, u + i * B);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GlobalBalance(AppCtx* ctx, const PetscScalar* u, EnergyBalance* b) {
+  PetscFunctionBeginUser;
+  const ParticleView* v;
+  double* x;
+  PetscCall(ModelState(ctx, u, &v, &x));
+  *b = ctx->model->balance(*v, x);
+  if (ctx->halo.active) {
+    double sums[11] = {b->kinetic, b->internal, b->contact, b->elastic, b->entropy, b->mass,
+                       b->momentum[0], b->momentum[1], b->momentum[2], static_cast<double>(b->particles),
+                       static_cast<double>(b->elements)};
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sums, 11, MPI_DOUBLE, MPI_SUM, ctx->comm));
+    b->kinetic = sums[0], b->internal = sums[1], b->contact = sums[2], b->elastic = sums[3], b->entropy = sums[4];
+    b->mass = sums[5];
+    for (int d = 0; d < 3; ++d) b->momentum[d] = sums[6 + d];
+    b->particles = static_cast<std::size_t>(sums[9]);
+    b->elements = static_cast<std::size_t>(sums[10]);
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DestroyHalo(AppCtx* ctx) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscSFDestroy(&ctx->halo.sf));
+  if (ctx->halo.state_type != MPI_DATATYPE_NULL) PetscCallMPI(MPI_Type_free(&ctx->halo.state_type));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CheckHalo(AppCtx* ctx, double dt, bool* due) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  *due = false;
+  if (!h.active) PetscFunctionReturn(0);
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(ctx->X, &u));
+  const ParticleView* v;
+  double* x;
+  PetscCall(ModelState(ctx, u, &v, &x));
+  Ranges r = local_ranges(*ctx->model, *v, x, true);
+  // Drift since the build, and what the next step can add (twice the fastest particle's move).
+  double drift2 = 0, speed2 = 0;
+  for (std::size_t i = 0; i < h.n_owned; ++i) {
+    const PetscScalar* q = u + i * state::block;
+    double d2 = 0, p2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      d2 += (q[state::c + d] - h.built_xyz[3 * i + d]) * (q[state::c + d] - h.built_xyz[3 * i + d]);
+      p2 += q[state::p + d] * q[state::p + d];
+    }
+    drift2 = std::max(drift2, d2);
+    speed2 = std::max(speed2, p2 / (ctx->view.mass[i] * ctx->view.mass[i]));
+  }
+  PetscCall(VecRestoreArrayRead(ctx->X, &u));
+  double m[5] = {r.reach, r.skin, r.element, drift2, speed2};
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m, 5, MPI_DOUBLE, MPI_MAX, ctx->comm));
+  r = Ranges{m[0], m[1], m[2]};
+  const double needed = 4 * r.element + 2 * m[0] + m[1] + 2 * std::sqrt(m[3]) + 4 * std::sqrt(m[4]) * dt;
+  *due = needed > h.depth;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  PetscCallMPI(MPI_Comm_rank(ctx->comm, &h.rank));
+  PetscCallMPI(MPI_Comm_size(ctx->comm, &h.size));
+  if (h.size == 1) PetscFunctionReturn(0);
+  if (ctx->log_events.registered) PetscCall(PetscLogEventBegin(ctx->log_events.migration, 0, 0, 0, 0));
+  if (!h.collective) {
+    h.collective = std::make_unique<MpiCollective>(ctx->comm);
+    ctx->model->set_collective(h.collective.get());
+  }
+  constexpr int B = state::block;
+  PetscInt step = 0;
+  if (ctx->ts) PetscCall(TSGetStepNumber(ctx->ts, &step));
+  PetscReal t = 0;
+  if (ctx->ts) PetscCall(TSGetTime(ctx->ts, &t));
+
+  // 1. What the neighbour list was built from, per owned particle, to rebuild it alike after.
+  PetscCall(HoldConstantFields(ctx));
+  PetscInt n;
+  PetscCall(DMSwarmGetLocalSize(ctx->swarm, &n));
+  int had_list = 0;
+  {
+    std::vector<double> xyz, rad;
+    ctx->model->list_reference(&xyz, &rad);
+    had_list = h.active && !xyz.empty() ? 1 : 0;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &had_list, 1, MPI_INT, MPI_MAX, ctx->comm));
+    if (had_list) {
+      PetscReal* ref;
+      PetscCall(DMSwarmGetField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
+      for (PetscInt i = 0; i < n && !xyz.empty(); ++i) {
+        const std::size_t row = static_cast<std::size_t>(h.row_of_owned[i]);
+        for (int d = 0; d < 3; ++d) ref[4 * i + d] = xyz[3 * row + d];
+        ref[4 * i + 3] = rad[row];
+      }
+      PetscCall(DMSwarmRestoreField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
+    }
+  }
+
+  // 2. The depth the halo needs now (from the rows as they are: at start, the owned particles).
+  Ranges r;
+  {
+    const PetscScalar* u;
+    PetscCall(VecGetArrayRead(ctx->X, &u));
+    if (h.active) {
+      const ParticleView* v;
+      double* x;
+      PetscCall(ModelState(ctx, u, &v, &x));
+      r = local_ranges(*ctx->model, *v, x, true);
+    } else {
+      r = local_ranges(*ctx->model, ctx->view, u, false);
+    }
+    PetscCall(VecRestoreArrayRead(ctx->X, &u));
+  }
+  r = global_ranges(ctx->comm, r);
+  // Margin: the halo lasts until the particles have drifted by another R / 2.
+  const double depth = r.depth() + 2 * r.reach + r.skin;
+
+  // 3. Cells: occupied cells and their work, over all ranks.
+  const bool regrid = h.cell_size <= 0 || depth > h.cell_size;
+  {
+    const PetscScalar* u;
+    PetscCall(VecGetArrayRead(ctx->X, &u));
+    if (regrid) {
+      double lo[3] = {1e300, 1e300, 1e300};
+      for (PetscInt i = 0; i < n; ++i)
+        for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], u[i * B + state::c + d]);
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, lo, 3, MPI_DOUBLE, MPI_MIN, ctx->comm));
+      for (int d = 0; d < 3; ++d) h.origin[d] = lo[d];
+      h.cell_size = 1.25 * depth;  // room to grow before the next regrid
+      h.cell_owner.clear();
+    }
+    std::map<long long, double> work;
+    std::vector<long long> key_of(static_cast<std::size_t>(n));
+    for (PetscInt i = 0; i < n; ++i) {
+      key_of[i] = cell_key(h, u + i * B + state::c);
+      work[key_of[i]] += particle_weight(ctx->view, static_cast<std::size_t>(i));
+    }
+    PetscCall(VecRestoreArrayRead(ctx->X, &u));
+    // Gather (cell, work, rank) from every rank.
+    std::vector<long long> mine_keys;
+    std::vector<double> mine_work;
+    for (const auto& [k, w] : work) mine_keys.push_back(k), mine_work.push_back(w);
+    int count = static_cast<int>(mine_keys.size());
+    std::vector<int> counts(h.size), displs(h.size, 0);
+    PetscCallMPI(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, ctx->comm));
+    for (int q = 1; q < h.size; ++q) displs[q] = displs[q - 1] + counts[q - 1];
+    const int total = displs[h.size - 1] + counts[h.size - 1];
+    std::vector<long long> all_keys(static_cast<std::size_t>(total));
+    std::vector<double> all_work(static_cast<std::size_t>(total));
+    PetscCallMPI(MPI_Allgatherv(mine_keys.data(), count, MPI_LONG_LONG, all_keys.data(), counts.data(), displs.data(),
+                                MPI_LONG_LONG, ctx->comm));
+    PetscCallMPI(MPI_Allgatherv(mine_work.data(), count, MPI_DOUBLE, all_work.data(), counts.data(), displs.data(),
+                                MPI_DOUBLE, ctx->comm));
+    // Cells without an owner go to the rank that holds most of their work (lowest on a tie).
+    std::map<long long, std::pair<double, int>> best;
+    std::map<long long, double> cell_work;
+    for (int q = 0; q < h.size; ++q)
+      for (int k = displs[q]; k < displs[q] + counts[q]; ++k) {
+        cell_work[all_keys[k]] += all_work[k];
+        auto it = best.find(all_keys[k]);
+        if (it == best.end() || all_work[k] > it->second.first) best[all_keys[k]] = {all_work[k], q};
+      }
+    std::vector<long long> keys;
+    std::vector<double> weights;
+    for (const auto& [k, w] : cell_work) {
+      keys.push_back(k);
+      weights.push_back(w);
+      if (!h.cell_owner.count(k)) h.cell_owner[k] = best[k].second;
+    }
+    // Forget cells nobody occupies.
+    for (auto it = h.cell_owner.begin(); it != h.cell_owner.end();)
+      it = cell_work.count(it->first) ? std::next(it) : h.cell_owner.erase(it);
+    auto imbalance = [&]() {
+      std::vector<double> load(h.size, 0.0);
+      for (std::size_t c = 0; c < keys.size(); ++c) load[h.cell_owner[keys[c]]] += weights[c];
+      const double mean = std::accumulate(load.begin(), load.end(), 0.0) / h.size;
+      return mean > 0 ? *std::max_element(load.begin(), load.end()) / mean - 1 : 0.0;
+    };
+    const double before = imbalance();
+    const long interval = ctx->config.balance_interval;
+    const bool periodic = interval > 0 && step - h.balanced_step >= interval;
+    if (regrid || force_balance || periodic || before > ctx->config.balance_tolerance) {
+      if (ctx->log_events.registered) PetscCall(PetscLogEventBegin(ctx->log_events.partition, 0, 0, 0, 0));
+      std::vector<int> owner;
+      long cut = 0;
+      PetscCall(PartitionCells(ctx, keys, weights, &owner, &cut));
+      for (std::size_t c = 0; c < keys.size(); ++c) h.cell_owner[keys[c]] = owner[c];
+      h.balanced_step = step;
+      const double after = imbalance();
+      if (ctx->log_events.registered) PetscCall(PetscLogEventEnd(ctx->log_events.partition, 0, 0, 0, 0));
+      PetscCall(PetscPrintf(ctx->comm,
+                            "kessler: balance at t = %g us (step %ld): %zu cells of %.4g cm on %d ranks, imbalance %.1f %% -> %.1f %%, edge cut %ld\n",
+                            (double)t, (long)step, keys.size(), h.cell_size, h.size, 100 * before, 100 * after, cut));
+    }
+    // 4. Migrate every particle to its cell's owner.
+    PetscCall(ReleaseConstantFields(ctx));
+    auto migrate = [&]() -> PetscErrorCode {
+      PetscFunctionBeginUser;
+      PetscInt* dest;
+      PetscCall(DMSwarmGetField(ctx->swarm, DMSwarmField_rank, nullptr, nullptr, (void**)&dest));
+      for (PetscInt i = 0; i < n; ++i) dest[i] = h.cell_owner[key_of[i]];
+      PetscCall(DMSwarmRestoreField(ctx->swarm, DMSwarmField_rank, nullptr, nullptr, (void**)&dest));
+      PetscCall(DMSwarmMigrate(ctx->swarm, PETSC_TRUE));
+      PetscFunctionReturn(0);
+    };
+    PetscCall(ResizeSwarm(ctx, migrate));
+  }
+
+  // 5. The halo: each owned particle goes to the owners of the cells around its own.
+  PetscCall(HoldConstantFields(ctx));
+  PetscCall(DMSwarmGetLocalSize(ctx->swarm, &n));
+  h.n_owned = static_cast<std::size_t>(n);
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(ctx->X, &u));
+  std::vector<std::vector<int>> send(h.size);
+  {
+    std::vector<int> seen;
+    for (PetscInt i = 0; i < n; ++i) {
+      const long long key = cell_key(h, u + i * B + state::c);
+      seen.clear();
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto it = h.cell_owner.find(neighbour_key(key, dx, dy, dz));
+            if (it == h.cell_owner.end() || it->second == h.rank) continue;
+            if (std::find(seen.begin(), seen.end(), it->second) != seen.end()) continue;
+            seen.push_back(it->second);
+            send[it->second].push_back(static_cast<int>(i));
+          }
+    }
+  }
+  std::vector<int> send_counts(h.size), recv_counts(h.size), sdispl(h.size, 0), rdispl(h.size, 0);
+  for (int q = 0; q < h.size; ++q) send_counts[q] = static_cast<int>(send[q].size());
+  PetscCallMPI(MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, ctx->comm));
+  for (int q = 1; q < h.size; ++q) {
+    sdispl[q] = sdispl[q - 1] + send_counts[q - 1];
+    rdispl[q] = rdispl[q - 1] + recv_counts[q - 1];
+  }
+  std::vector<int> send_index;
+  for (int q = 0; q < h.size; ++q) send_index.insert(send_index.end(), send[q].begin(), send[q].end());
+  const int n_ghost = rdispl[h.size - 1] + recv_counts[h.size - 1];
+  std::vector<int> recv_index(static_cast<std::size_t>(n_ghost));
+  PetscCallMPI(MPI_Alltoallv(send_index.data(), send_counts.data(), sdispl.data(), MPI_INT, recv_index.data(),
+                             recv_counts.data(), rdispl.data(), MPI_INT, ctx->comm));
+  h.n_ghost = static_cast<std::size_t>(n_ghost);
+  std::vector<PetscSFNode> remote(h.n_ghost);
+  for (int q = 0; q < h.size; ++q)
+    for (int k = rdispl[q]; k < rdispl[q] + recv_counts[q]; ++k) remote[k] = PetscSFNode{q, recv_index[k]};
+
+  // Ghost constants through a first SF (ghosts in arrival order), then the rows sorted by id.
+  PetscSF gsf;
+  PetscCall(PetscSFCreate(ctx->comm, &gsf));
+  PetscCall(PetscSFSetGraph(gsf, n, n_ghost, nullptr, PETSC_COPY_VALUES, remote.data(), PETSC_COPY_VALUES));
+  PetscCall(PetscSFSetUp(gsf));
+  const ParticleView& sv = ctx->view;
+  std::vector<double> g_mass(h.n_ghost), g_h0(h.n_ghost), g_ref(4 * h.n_ghost);
+  std::vector<int> g_mat(h.n_ghost), g_body(h.n_ghost), g_flags(h.n_ghost), g_id(h.n_ghost), g_corners(8 * h.n_ghost);
+  MPI_Datatype four_reals, eight_ints;
+  PetscCallMPI(MPI_Type_contiguous(4, MPI_DOUBLE, &four_reals));
+  PetscCallMPI(MPI_Type_commit(&four_reals));
+  PetscCallMPI(MPI_Type_contiguous(8, MPI_INT, &eight_ints));
+  PetscCallMPI(MPI_Type_commit(&eight_ints));
+  auto bcast = [&](MPI_Datatype type, const void* root, void* leaf) -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    PetscCall(PetscSFBcastBegin(gsf, type, root, leaf, MPI_REPLACE));
+    PetscCall(PetscSFBcastEnd(gsf, type, root, leaf, MPI_REPLACE));
+    PetscFunctionReturn(0);
+  };
+  PetscCall(bcast(MPI_DOUBLE, sv.mass, g_mass.data()));
+  PetscCall(bcast(MPI_DOUBLE, sv.h0, g_h0.data()));
+  PetscCall(bcast(MPI_INT, sv.material, g_mat.data()));
+  PetscCall(bcast(MPI_INT, sv.body, g_body.data()));
+  PetscCall(bcast(MPI_INT, sv.flags, g_flags.data()));
+  PetscCall(bcast(MPI_INT, sv.id, g_id.data()));
+  PetscCall(bcast(eight_ints, sv.corners, g_corners.data()));
+  std::vector<double> own_ref;
+  if (had_list) {
+    const PetscReal* ref;
+    PetscCall(DMSwarmGetField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
+    own_ref.assign(ref, ref + 4 * n);
+    PetscCall(DMSwarmRestoreField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
+    PetscCall(bcast(four_reals, own_ref.data(), g_ref.data()));
+  }
+  PetscCallMPI(MPI_Type_free(&four_reals));
+  PetscCallMPI(MPI_Type_free(&eight_ints));
+  PetscCall(PetscSFDestroy(&gsf));
+
+  // Rows: owned (swarm index k) and ghosts (n + g), sorted by id.
+  const std::size_t rows = h.n_owned + h.n_ghost;
+  std::vector<std::size_t> order(rows);
+  std::iota(order.begin(), order.end(), 0);
+  auto id_of = [&](std::size_t k) { return k < h.n_owned ? sv.id[k] : g_id[k - h.n_owned]; };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return id_of(a) < id_of(b); });
+  h.mass.resize(rows), h.h0.resize(rows), h.material.resize(rows), h.body.resize(rows), h.flags.resize(rows);
+  h.id.resize(rows), h.corners.resize(8 * rows), h.owned.assign(rows, 0), h.row_of_owned.resize(h.n_owned);
+  std::vector<double> list_xyz(had_list ? 3 * rows : 0), list_h(had_list ? rows : 0);
+  std::vector<PetscInt> ghost_row(h.n_ghost);
+  for (std::size_t row = 0; row < rows; ++row) {
+    const std::size_t k = order[row];
+    const bool own = k < h.n_owned;
+    const std::size_t g = k - h.n_owned;
+    h.mass[row] = own ? sv.mass[k] : g_mass[g];
+    h.h0[row] = own ? sv.h0[k] : g_h0[g];
+    h.material[row] = own ? sv.material[k] : g_mat[g];
+    h.body[row] = own ? sv.body[k] : g_body[g];
+    h.flags[row] = own ? sv.flags[k] : g_flags[g];
+    h.id[row] = id_of(k);
+    for (int a = 0; a < 8; ++a) h.corners[8 * row + a] = own ? sv.corners[8 * k + a] : g_corners[8 * g + a];
+    h.owned[row] = own;
+    if (own) h.row_of_owned[k] = static_cast<int>(row);
+    else ghost_row[g] = static_cast<PetscInt>(row);
+    if (had_list) {
+      const double* ref = own ? &own_ref[4 * k] : &g_ref[4 * g];
+      for (int d = 0; d < 3; ++d) list_xyz[3 * row + d] = ref[d];
+      list_h[row] = ref[3];
+    }
+  }
+  for (std::size_t row = 1; row < rows; ++row)
+    PetscCheck(h.id[row] != h.id[row - 1], PETSC_COMM_SELF, PETSC_ERR_PLIB, "particle id %d is here twice", h.id[row]);
+  h.view = ParticleView{rows, h.mass.data(), h.h0.data(), h.material.data(), h.body.data(), h.flags.data(),
+                        h.id.data(), h.corners.data()};
+  h.view.owned = h.owned.data();
+  h.X.assign(rows * B, 0.0);
+  h.Xdot.assign(rows * B, 0.0);
+  // The state SF: ghosts straight into their rows.
+  PetscCall(PetscSFDestroy(&h.sf));
+  PetscCall(PetscSFCreate(ctx->comm, &h.sf));
+  PetscCall(PetscSFSetGraph(h.sf, n, n_ghost, ghost_row.data(), PETSC_COPY_VALUES, remote.data(), PETSC_COPY_VALUES));
+  PetscCall(PetscSFSetUp(h.sf));
+  if (h.state_type == MPI_DATATYPE_NULL) {
+    PetscCallMPI(MPI_Type_contiguous(B, MPI_DOUBLE, &h.state_type));
+    PetscCallMPI(MPI_Type_commit(&h.state_type));
+  }
+  h.active = true;
+  h.depth = depth;
+  h.built_xyz.resize(3 * h.n_owned);
+  for (std::size_t i = 0; i < h.n_owned; ++i)
+    for (int d = 0; d < 3; ++d) h.built_xyz[3 * i + d] = u[i * B + state::c + d];
+  unsigned long long owned_count = h.n_owned;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &owned_count, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, ctx->comm));
+  h.n_total = static_cast<std::size_t>(owned_count);
+  h.builds++;
+  // 6. The model's list as the last build made it (the same pairs, the same grace ends).
+  ctx->model->invalidate_neighbours();
+  if (had_list) {
+    const ParticleView* v;
+    double* x;
+    PetscCall(ModelState(ctx, u, &v, &x));
+    ctx->model->restore_list(*v, x, list_xyz, list_h);
+  }
+  PetscCall(VecRestoreArrayRead(ctx->X, &u));
+  if (ctx->log_events.registered) PetscCall(PetscLogEventEnd(ctx->log_events.migration, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace kessler
