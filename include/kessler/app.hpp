@@ -91,8 +91,9 @@ struct Halo {
   std::vector<int> row_of_owned;          // swarm index -> row
   std::vector<double> X, Xdot;            // state rows
   ParticleView view;
-  // Steps of this process's halo work, for the balance lines.
-  long builds = 0;
+  // Halo builds, repartitions and particles that changed rank (all ranks), for the summary.
+  long builds = 0, balances = 0;
+  double migrated = 0;
 };
 
 struct AppCtx {
@@ -182,6 +183,7 @@ PetscErrorCode WriteParticleFrame(AppCtx* ctx, double time, long step);
 PetscErrorCode WriteCheckpoint(AppCtx* ctx, double time, long step);
 PetscErrorCode ReadRestart(AppCtx* ctx, ParticleSet* particles);        // throws InputError
 PetscErrorCode ResumeFromRestart(AppCtx* ctx);                         // after the TS exists
+bool RestoreDecomposition(AppCtx* ctx);  // the saved cells' owners, if saved on as many ranks
 std::vector<std::string> HistoryColumns();                             // of history.csv, in RecordHistory's order
 PetscErrorCode RecordHistory(AppCtx* ctx, double time, long step, double dt);
 PetscErrorCode ReportProgress(AppCtx* ctx, double time, long step, bool force);

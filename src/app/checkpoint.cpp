@@ -2,6 +2,7 @@
 // it), and a run continued from one. A restarted run on the same ranks goes on bit for bit as
 // the saved run: besides the swarm fields, the file keeps what the model remembers between
 // steps (the pairs in grace, what the neighbour list was built from) and the run's bookkeeping.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -55,13 +56,87 @@ std::string resolve_restart(MPI_Comm comm, const std::string& given) {
   return found.back();
 }
 
+// The particles of all ranks on rank 0, by id (one rank: in swarm order), with what the
+// neighbour list was built from (empty if there is no list). The other ranks get nothing.
+PetscErrorCode GatherParticles(AppCtx* ctx, ParticleSet* all, std::vector<double>* list_xyz, std::vector<double>* list_h) {
+  PetscFunctionBeginUser;
+  PetscCall(HoldConstantFields(ctx));
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(ctx->X, &u));
+  const ParticleView* view;
+  double* x;
+  PetscCall(ModelState(ctx, u, &view, &x));
+  const ParticleView& v = *view;
+  std::vector<double> xyz, h;
+  ctx->model->list_reference(&xyz, &h);
+  const bool list = !xyz.empty();
+  // A record per owned row: id, state, mass, h0, material, body, flags, corners, list reference.
+  constexpr int B = state::block, R = 1 + B + 2 + 3 + 8 + 4;
+  std::vector<double> mine;
+  for (std::size_t i = 0; i < v.n; ++i) {
+    if (!v.is_owned(i)) continue;
+    mine.push_back(v.id[i]);
+    mine.insert(mine.end(), x + i * B, x + (i + 1) * B);
+    mine.insert(mine.end(), {v.mass[i], v.h0[i], double(v.material[i]), double(v.body[i]), double(v.flags[i])});
+    for (int a = 0; a < 8; ++a) mine.push_back(v.corners[8 * i + a]);
+    for (int d = 0; d < 3; ++d) mine.push_back(list ? xyz[3 * i + d] : 0.0);
+    mine.push_back(list ? h[i] : 0.0);
+  }
+  PetscCall(VecRestoreArrayRead(ctx->X, &u));
+  int any_list = list ? 1 : 0;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &any_list, 1, MPI_INT, MPI_MAX, ctx->comm));
+  int size, rank;
+  PetscCallMPI(MPI_Comm_size(ctx->comm, &size));
+  PetscCallMPI(MPI_Comm_rank(ctx->comm, &rank));
+  int count = static_cast<int>(mine.size());
+  std::vector<int> counts(size), displs(size, 0);
+  PetscCallMPI(MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, ctx->comm));
+  for (int q = 1; q < size; ++q) displs[q] = displs[q - 1] + counts[q - 1];
+  std::vector<double> records(rank == 0 ? static_cast<std::size_t>(displs.back() + counts.back()) : 0);
+  PetscCallMPI(MPI_Gatherv(mine.data(), count, MPI_DOUBLE, records.data(), counts.data(), displs.data(), MPI_DOUBLE, 0, ctx->comm));
+  *all = ParticleSet{};
+  list_xyz->clear();
+  list_h->clear();
+  if (rank != 0) PetscFunctionReturn(0);
+  const std::size_t n = records.size() / R;
+  std::vector<std::size_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = k;
+  if (size > 1)
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return records[a * R] < records[b * R]; });
+  for (const std::size_t k : order) {
+    const double* r = &records[k * R];
+    all->id.push_back(static_cast<int>(r[0]));
+    all->state.insert(all->state.end(), r + 1, r + 1 + B);
+    const double* c = r + 1 + B;
+    all->mass.push_back(c[0]);
+    all->h0.push_back(c[1]);
+    all->material.push_back(static_cast<int>(c[2]));
+    all->body.push_back(static_cast<int>(c[3]));
+    all->flags.push_back(static_cast<int>(c[4]));
+    for (int a = 0; a < 8; ++a) all->corners.push_back(static_cast<int>(c[5 + a]));
+    if (any_list) {
+      list_xyz->insert(list_xyz->end(), c + 13, c + 16);
+      list_h->push_back(c[16]);
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+double number_or(const Checkpoint& c, const std::string& name, double fallback) {
+  for (const auto& [k, v] : c.numbers)
+    if (k == name) return v;
+  return fallback;
+}
+
 }  // namespace
 
 PetscErrorCode WriteCheckpoint(AppCtx* ctx, double time, long step) {
   PetscFunctionBeginUser;
-  PetscCall(HoldConstantFields(ctx));
-  const ParticleView& v = ctx->view;
-  const std::size_t n = v.n;
+  // Many ranks: the halo built from this state, as a restart on as many ranks builds it.
+  if (ctx->halo.active) PetscCall(Decompose(ctx, false));
+  ParticleSet p;
+  std::vector<double> list_xyz, list_h;
+  PetscCall(GatherParticles(ctx, &p, &list_xyz, &list_h));
   Checkpoint c;
   std::string ts_name;
   PetscCall(TimeStepperName(ctx->ts, &ts_name));
@@ -101,25 +176,32 @@ PetscErrorCode WriteCheckpoint(AppCtx* ctx, double time, long step) {
                {"initial_pz", b0.momentum[2]},
                {"initial_particles", static_cast<double>(b0.particles)},
                {"initial_elements", static_cast<double>(b0.elements)}};
-  const PetscScalar* x;
-  PetscCall(VecGetArrayRead(ctx->X, &x));
-  c.particle_fields.push_back(real_array("state", state::block, std::vector<double>(x, x + n * state::block)));
-  PetscCall(VecRestoreArrayRead(ctx->X, &x));
-  c.particle_fields.push_back(real_array("mass", 1, std::vector<double>(v.mass, v.mass + n)));
-  c.particle_fields.push_back(real_array("h0", 1, std::vector<double>(v.h0, v.h0 + n)));
-  c.particle_fields.push_back(integer_array("material", 1, widened(v.material, n)));
-  c.particle_fields.push_back(integer_array("body", 1, widened(v.body, n)));
-  c.particle_fields.push_back(integer_array("flags", 1, widened(v.flags, n)));
-  c.particle_fields.push_back(integer_array("id", 1, widened(v.id, n)));
-  c.particle_fields.push_back(integer_array("corners", 8, widened(v.corners, 8 * n)));
+  // The decomposition, for a restart on as many ranks.
+  const Halo& halo = ctx->halo;
+  c.numbers.insert(c.numbers.end(), {{"ranks", static_cast<double>(halo.size)},
+                                     {"cell_size", halo.cell_size},
+                                     {"cell_origin_x", halo.origin[0]},
+                                     {"cell_origin_y", halo.origin[1]},
+                                     {"cell_origin_z", halo.origin[2]},
+                                     {"balanced_step", static_cast<double>(halo.balanced_step)}});
+  std::vector<long long> cells;
+  for (const auto& [key, owner] : halo.cell_owner) cells.insert(cells.end(), {key, owner});
+  c.arrays.push_back(integer_array("cell_owners", 2, std::move(cells)));
+  const std::size_t n = p.size();
+  c.particle_fields.push_back(real_array("state", state::block, std::move(p.state)));
+  c.particle_fields.push_back(real_array("mass", 1, std::move(p.mass)));
+  c.particle_fields.push_back(real_array("h0", 1, std::move(p.h0)));
+  c.particle_fields.push_back(integer_array("material", 1, widened(p.material.data(), n)));
+  c.particle_fields.push_back(integer_array("body", 1, widened(p.body.data(), n)));
+  c.particle_fields.push_back(integer_array("flags", 1, widened(p.flags.data(), n)));
+  c.particle_fields.push_back(integer_array("id", 1, widened(p.id.data(), n)));
+  c.particle_fields.push_back(integer_array("corners", 8, widened(p.corners.data(), 8 * n)));
   std::vector<long long> grace;
   for (const auto& g : ctx->model->grace_pairs()) grace.insert(grace.end(), g.begin(), g.end());
   c.arrays.push_back(integer_array("grace_pairs", 3, std::move(grace)));
   std::vector<long long> failed;
   for (const auto& body : ctx->failed) failed.insert(failed.end(), body.begin(), body.end());
   c.arrays.push_back(integer_array("failed", failure_mode_count, std::move(failed)));
-  std::vector<double> list_xyz, list_h;
-  ctx->model->list_reference(&list_xyz, &list_h);
   c.arrays.push_back(real_array("list_positions", 3, std::move(list_xyz)));
   c.arrays.push_back(real_array("list_radii", 1, std::move(list_h)));
 
@@ -262,12 +344,30 @@ PetscErrorCode ResumeFromRestart(AppCtx* ctx) {
   for (std::size_t k = 0; k < grace.size(); ++k)
     for (int d = 0; d < 3; ++d) grace[k][d] = static_cast<int>(saved_grace.integers[3 * k + d]);
   ctx->model->restore_grace(grace);
+  if (ctx->halo.active) PetscFunctionReturn(0);  // the decomposition rebuilt the list
   PetscCall(HoldConstantFields(ctx));
   const PetscScalar* x;
   PetscCall(VecGetArrayRead(ctx->X, &x));
   ctx->model->restore_list(ctx->view, x, c.array("list_positions").reals, c.array("list_radii").reals);
   PetscCall(VecRestoreArrayRead(ctx->X, &x));
   PetscFunctionReturn(0);
+}
+
+bool RestoreDecomposition(AppCtx* ctx) {
+  const Checkpoint& c = *ctx->restart;
+  Halo& h = ctx->halo;
+  if (number_or(c, "ranks", 1) != h.size || h.size == 1) return false;
+  const CheckpointArray& cells = c.array("cell_owners");
+  for (std::size_t k = 0; k < cells.rows(); ++k)
+    if (cells.integers[2 * k + 1] < 0 || cells.integers[2 * k + 1] >= h.size) return false;
+  h.cell_size = c.number("cell_size");
+  h.origin[0] = c.number("cell_origin_x");
+  h.origin[1] = c.number("cell_origin_y");
+  h.origin[2] = c.number("cell_origin_z");
+  h.balanced_step = static_cast<long>(c.number("balanced_step"));
+  h.cell_owner.clear();
+  for (std::size_t k = 0; k < cells.rows(); ++k) h.cell_owner[cells.integers[2 * k]] = static_cast<int>(cells.integers[2 * k + 1]);
+  return true;
 }
 
 }  // namespace kessler

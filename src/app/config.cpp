@@ -273,8 +273,6 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   RunConfig& cfg = ctx->config;
   PetscBool help = PETSC_FALSE;
   PetscCall(PetscOptionsHasHelp(nullptr, &help));
-  PetscMPIInt size;
-  PetscCallMPI(MPI_Comm_size(comm, &size));
   cfg.help = help;
 
   cfg.output_dir = opt.string("kessler_output_dir", "kessler_output", "output folder (created; files in it are replaced)");
@@ -305,9 +303,6 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
                                             "time between checkpoints (full state, HDF5, in the output directory; 0: off)");
   cfg.checkpoint_keep = opt.integer("kessler_checkpoint_keep", 2, "checkpoints kept (the older ones are deleted)", 1);
   cfg.restart = opt.string("kessler_restart", "", "continue from this checkpoint file, or from the latest checkpoint in this directory");
-  if (size > 1 && !help && (cfg.checkpoint_interval > 0 || !cfg.restart.empty()))
-    throw InputError(std::string(cfg.restart.empty() ? "-kessler_checkpoint_interval" : "-kessler_restart") +
-                     ": checkpoints are written and read on one MPI rank only (got " + std::to_string(size) + ")");
   cfg.balance_tolerance = opt.nonnegative("kessler_balance_tolerance", 0.1, "",
                                           "many ranks: repartition when the most loaded rank exceeds the mean work by this fraction");
   cfg.balance_interval = opt.integer("kessler_balance_interval", 0, "many ranks: also repartition every this many steps (0: never)", 0);

@@ -261,9 +261,10 @@ PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
     ctx->model->set_collective(h.collective.get());
   }
   constexpr int B = state::block;
-  PetscInt step = 0;
+  // Before the time stepper exists: the start, or the checkpoint a restart continues.
+  PetscInt step = ctx->restart ? static_cast<PetscInt>(ctx->restart->number("step")) : 0;
+  PetscReal t = ctx->restart ? ctx->restart->number("time_us") : 0;
   if (ctx->ts) PetscCall(TSGetStepNumber(ctx->ts, &step));
-  PetscReal t = 0;
   if (ctx->ts) PetscCall(TSGetTime(ctx->ts, &t));
 
   // 1. What the neighbour list was built from, per owned particle, to rebuild it alike after.
@@ -271,7 +272,23 @@ PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
   PetscInt n;
   PetscCall(DMSwarmGetLocalSize(ctx->swarm, &n));
   int had_list = 0;
-  {
+  if (!h.active && ctx->restart) {
+    // A restart: the checkpoint's rows are rank 0's particles.
+    const std::vector<double>& xyz = ctx->restart->array("list_positions").reals;
+    const std::vector<double>& rad = ctx->restart->array("list_radii").reals;
+    had_list = !xyz.empty();
+    if (had_list && n > 0) {
+      PetscCheck(xyz.size() == 3 * static_cast<std::size_t>(n) && rad.size() == static_cast<std::size_t>(n), PETSC_COMM_SELF,
+                 PETSC_ERR_FILE_UNEXPECTED, "the checkpoint's neighbour-list reference does not match its particles");
+      PetscReal* ref;
+      PetscCall(DMSwarmGetField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
+      for (PetscInt i = 0; i < n; ++i) {
+        for (int d = 0; d < 3; ++d) ref[4 * i + d] = xyz[3 * i + d];
+        ref[4 * i + 3] = rad[i];
+      }
+      PetscCall(DMSwarmRestoreField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
+    }
+  } else {
     std::vector<double> xyz, rad;
     ctx->model->list_reference(&xyz, &rad);
     had_list = h.active && !xyz.empty() ? 1 : 0;
@@ -378,6 +395,7 @@ PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
       PetscCall(PartitionCells(ctx, keys, weights, &owner, &cut));
       for (std::size_t c = 0; c < keys.size(); ++c) h.cell_owner[keys[c]] = owner[c];
       h.balanced_step = step;
+      h.balances++;
       const double after = imbalance();
       if (ctx->log_events.registered) PetscCall(PetscLogEventEnd(ctx->log_events.partition, 0, 0, 0, 0));
       PetscCall(PetscPrintf(ctx->comm,
@@ -390,7 +408,13 @@ PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
       PetscFunctionBeginUser;
       PetscInt* dest;
       PetscCall(DMSwarmGetField(ctx->swarm, DMSwarmField_rank, nullptr, nullptr, (void**)&dest));
-      for (PetscInt i = 0; i < n; ++i) dest[i] = h.cell_owner[key_of[i]];
+      double moving = 0;
+      for (PetscInt i = 0; i < n; ++i) {
+        dest[i] = h.cell_owner[key_of[i]];
+        moving += dest[i] != h.rank;
+      }
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &moving, 1, MPI_DOUBLE, MPI_SUM, ctx->comm));
+      if (h.active) h.migrated += moving;  // not the first distribution
       PetscCall(DMSwarmRestoreField(ctx->swarm, DMSwarmField_rank, nullptr, nullptr, (void**)&dest));
       PetscCall(DMSwarmMigrate(ctx->swarm, PETSC_TRUE));
       PetscFunctionReturn(0);

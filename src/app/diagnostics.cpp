@@ -219,7 +219,11 @@ PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step) {
                       {"energy_error_relative", scale > 0 ? final_error / scale : 0.0},
                       {"max_energy_error_relative", scale > 0 ? ctx->max_energy_error / scale : 0.0},
                       {"entropy_decreased", ctx->entropy_decreased ? 1.0 : 0.0},
-                      {"exit_status", static_cast<double>(ctx->exit_status)}};
+                      {"exit_status", static_cast<double>(ctx->exit_status)},
+                      {"ranks", static_cast<double>(ctx->halo.size)},
+                      {"halo_builds", static_cast<double>(ctx->halo.builds)},
+                      {"repartitions", static_cast<double>(ctx->halo.balances)},
+                      {"migrated_particles", ctx->halo.migrated}};
   numbers.insert(numbers.end(), failures.begin(), failures.end());
   write_summary_json(ctx->comm, ctx->config.output_dir + "/" + kSummaryFileName, numbers,
                      {{"ts_type", scheme}, {"output_dir", ctx->config.output_dir}});

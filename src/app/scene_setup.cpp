@@ -24,7 +24,12 @@ PetscErrorCode CreateScene(AppCtx* ctx) {
     // The particles as the checkpoint has them (the bodies may have met and broken up since).
     ParticleSet particles;
     PetscCall(ReadRestart(ctx, &particles));
+    if (rank != 0) particles = ParticleSet{};
     PetscCall(CreateSwarm(ctx, particles));
+    PetscCallMPI(MPI_Comm_size(ctx->comm, &ctx->halo.size));
+    // On as many ranks as the saved run, its partition; else a new one.
+    const bool same_cells = RestoreDecomposition(ctx);
+    PetscCall(Decompose(ctx, !same_cells));
     PetscFunctionReturn(0);
   }
 
