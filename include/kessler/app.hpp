@@ -42,6 +42,8 @@ struct RunConfig {
   // mean by balance_tolerance, or every balance_interval steps (0: only then).
   double balance_tolerance = 0.1;
   long balance_interval = 0;
+  // metis, or shuffle: cells dealt to ranks at random at each repartition (to test migration).
+  bool shuffle_partition = false;
   std::vector<BodySpec> bodies;
   std::vector<std::string> body_names;
   std::string ts_default = "rk 2a";

@@ -203,7 +203,7 @@ class HydroModel {
   void update_list(const ParticleView& view, const double* X);
   void flag_trouble(std::size_t i, const char* criterion, double value);
   template <class Visit>
-  void for_each_pair(Visit&& visit) const;
+  void for_each_pair(const ParticleView& view, Visit&& visit) const;
   // Marks the listed pairs the intact lattice binds (bonded model): no contact between them.
   void mark_bound_pairs(const ParticleView& view, const double* X);
   // Does element e act (bonded, all its particles here)? Do i and j (or j's image through the
@@ -263,6 +263,10 @@ class HydroModel {
   ElementResult respond(const ParticleView& view, std::size_t e, const ElementInputs& in);
   template <class Visit>
   void for_each_element(const ParticleView& view, const double* X, Visit&& visit);
+  // Does a pair or an element act on a particle owned here? (Else only ghosts would get its forces.)
+  bool acts_on_owned(const ParticleView& view, int i, int j, bool real_j) const {
+    return !view.owned || view.owned[i] || (real_j && view.owned[j]);
+  }
   // The once-per-step update evaluates every element at the end of the step; an element it
   // leaves unchanged (or whose change it evaluated) is evaluated at the same inputs by the first
   // stage of the next step. The response is kept with its inputs and reused when they match

@@ -306,6 +306,8 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   cfg.balance_tolerance = opt.nonnegative("kessler_balance_tolerance", 0.1, "",
                                           "many ranks: repartition when the most loaded rank exceeds the mean work by this fraction");
   cfg.balance_interval = opt.integer("kessler_balance_interval", 0, "many ranks: also repartition every this many steps (0: never)", 0);
+  cfg.shuffle_partition = opt.choice("kessler_partition", "metis", {"metis", "shuffle"},
+                                     "many ranks: partition the cells with METIS, or deal them out at random (tests migration)") == "shuffle";
 
   // Model coefficients (method.md §3, §6, §10). "report" restores the report's values.
   const std::string coefs = opt.choice("kessler_coefficients", "calibrated", {"calibrated", "report"},

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <random>
 #include <sstream>
 
 #include "kessler/app.hpp"
@@ -120,7 +121,11 @@ PetscErrorCode PartitionCells(AppCtx* ctx, const std::vector<long long>& keys, c
     idx_t ncon = 1, nparts = h.size, objval = 0;
     std::vector<idx_t> part(keys.size(), 0);
     int status = METIS_OK;
-    if (n >= nparts) {
+    if (ctx->config.shuffle_partition) {
+      std::mt19937 deal(static_cast<unsigned>(h.balances + 1));
+      std::uniform_int_distribution<int> rank_of(0, h.size - 1);
+      for (idx_t c = 0; c < n; ++c) part[c] = rank_of(deal);
+    } else if (n >= nparts) {
       idx_t options[METIS_NOPTIONS];
       METIS_SetDefaultOptions(options);
       options[METIS_OPTION_SEED] = 1;
@@ -131,7 +136,10 @@ PetscErrorCode PartitionCells(AppCtx* ctx, const std::vector<long long>& keys, c
     }
     PetscCheck(status == METIS_OK, PETSC_COMM_SELF, PETSC_ERR_LIB, "METIS_PartGraphKway failed (status %d)", status);
     for (idx_t c = 0; c < n; ++c) (*owner)[c] = static_cast<int>(part[c]);
-    cut = static_cast<long>(objval);
+    // Neighbouring cells on different ranks (METIS's objective, for any partition).
+    for (idx_t c = 0; c < n; ++c)
+      for (idx_t k = xadj[c]; k < xadj[c + 1]; ++k) cut += part[c] != part[adjncy[k]];
+    cut /= 2;
   }
   if (n > 0) PetscCallMPI(MPI_Bcast(owner->data(), static_cast<int>(n), MPI_INT, 0, ctx->comm));
   PetscCallMPI(MPI_Bcast(&cut, 1, MPI_LONG, 0, ctx->comm));

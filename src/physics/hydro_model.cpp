@@ -160,6 +160,18 @@ void HydroModel::update_list(const ParticleView& view, const double* X) {
     for (std::size_t i = 0; i < n; ++i) local_of_id_[view.id[i]] = static_cast<int>(i);
     list_h_.resize(n);
     for (std::size_t i = 0; i < n; ++i) list_h_[i] = side_[i].h;
+    // The planes that cut each body (over all ranks: a rank may hold none of a body's particles
+    // on a plane). Here, where every rank rebuilds together, not where bonds change.
+    int bodies = 0;
+    for (std::size_t i = 0; i < n; ++i) bodies = std::max(bodies, view.body[i] + 1);
+    if (collective_) {
+      double b = bodies;
+      collective_->max(&b, 1);
+      bodies = static_cast<int>(b);
+    }
+    body_planes_.assign(static_cast<std::size_t>(bodies), 0);
+    for (std::size_t i = 0; i < n; ++i) body_planes_[view.body[i]] |= view.flags[i] >> flag::on_plane_shift & 0x3f;
+    if (collective_ && bodies > 0) collective_->bit_or(body_planes_.data(), bodies);
   }
   // Images follow their sources.
   const std::size_t n_img = mirrors_.count();
@@ -237,16 +249,6 @@ void HydroModel::mark_bound_pairs(const ParticleView& view, const double* X) {
     held_[e]++;
     for (int a = 0; a < 8; ++a) held_[local_of_id_[view.corners[8 * e + a]]]++;
   }
-  int bodies = 0;
-  for (std::size_t i = 0; i < n_real_; ++i) bodies = std::max(bodies, view.body[i] + 1);
-  if (collective_) {
-    double b = bodies;
-    collective_->max(&b, 1);
-    bodies = static_cast<int>(b);
-  }
-  body_planes_.assign(static_cast<std::size_t>(bodies), 0);
-  for (std::size_t i = 0; i < n_real_; ++i) body_planes_[view.body[i]] |= view.flags[i] >> flag::on_plane_shift & 0x3f;
-  if (collective_ && bodies > 0) collective_->bit_or(body_planes_.data(), bodies);
   // Pairs in grace that are not listed have separated beyond reach: their grace ends here.
   decltype(grace_) listed_grace;
   auto in_grace = [&](int i, int j, int crossed_planes, std::size_t p) {
@@ -314,15 +316,17 @@ bool HydroModel::prepare(const ParticleView& view, const double* X) {
   return ok;
 }
 
-// Every listed pair within range: visit(i, j, result, real_j). Real pairs first, then
-// real-image pairs (j indexes the image point; its share is left to the mirror pair).
+// Every listed pair within range that acts on an owned particle: visit(i, j, result, real_j).
+// Real pairs first, then real-image pairs (j indexes the image point; its share is left to the
+// mirror pair).
 template <class Visit>
-void HydroModel::for_each_pair(Visit&& visit) const {
+void HydroModel::for_each_pair(const ParticleView& view, Visit&& visit) const {
   using V3 = Eigen::Map<const Eigen::Vector3d>;
   PairResult r;
   auto sweep = [&](const std::vector<std::array<int, 2>>& pairs, const std::vector<char>& bound, bool real) {
     for (std::size_t q = 0; q < pairs.size(); ++q) {
       const int i = pairs[q][0], j = pairs[q][1];
+      if (!acts_on_owned(view, i, j, real)) continue;
       if (pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * j]), V3(&vel_[3 * i]), V3(&vel_[3 * j]), side_[i], side_[j],
                            settings_.pair, r, !bound[q]))
         visit(i, j, r, real);
@@ -365,7 +369,7 @@ ElementResult HydroModel::respond(const ParticleView& view, std::size_t e, const
                           settings_.bonded ? VolumeLaw::two_sided : VolumeLaw::tension, settings_.hourglass_fraction);
 }
 
-// Every acting element of the particles here: visit(nodes, result) with the 9 local indices
+// Every acting element of the particles here with an owned particle: visit(nodes, result) with the 9 local indices
 // (corners 0..7, body centre 8). An element acts until it releases its particles (bonded: once
 // fully damaged and its stored energy covers the contact energy that appears; report: when
 // fully damaged) and while all its particles exist (a deleted corner removes the element).
@@ -376,6 +380,11 @@ void HydroModel::for_each_element(const ParticleView& view, const double* X, Vis
   std::array<double, 44> key;
   for (std::size_t e = 0; e < view.n; ++e) {
     if (!gather_element(view, X, e, in)) continue;
+    if (view.owned) {
+      bool owned = false;
+      for (int a = 0; a < 9; ++a) owned = owned || view.owned[in.nodes[a]];
+      if (!owned) continue;
+    }
     CachedResponse& cached = response_cache_[e];
     if (cached.valid) {
       response_inputs(in, key);
@@ -429,7 +438,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   };
   std::optional<PhaseScope> phase;
   phase.emplace(observer_, Phase::pair_forces);
-  for_each_pair([&](int i, int j, const PairResult& r, bool real_j) {
+  for_each_pair(view, [&](int i, int j, const PairResult& r, bool real_j) {
     for (int d = 0; d < 3; ++d) force_[3 * i + d] += r.force_i[d];
     stretch_force_[i] += r.stretch_force_i;
     // The pair's dissipation is split half and half (frame-independent, >= 0 for each).
@@ -560,7 +569,7 @@ EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
   prepare(view, X);
   const std::size_t n = view.n;
   contact_energy_.assign(n, 0.0);
-  for_each_pair([&](int i, int j, const PairResult& r, bool real_j) {
+  for_each_pair(view, [&](int i, int j, const PairResult& r, bool real_j) {
     contact_energy_[i] += 0.5 * r.contact_energy;
     if (real_j) contact_energy_[j] += 0.5 * r.contact_energy;
   });
