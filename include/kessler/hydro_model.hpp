@@ -92,6 +92,9 @@ struct ElementUpdate {
   // Counts are of the elements whose body centre is owned here; ghosts_changed: an element of a
   // ghost body centre changed (its energy may have reached owned particles).
   bool ghosts_changed = false;
+  // The largest centre-corner distance of the acting elements of owned body centres before the
+  // update (the halo's depth follows it); -1: not measured (no element was updated).
+  double largest_extent = -1;
   bool changed() const { return yielded + damaging + released > 0 || ghosts_changed; }
 };
 

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <numeric>
 #include <random>
@@ -57,25 +58,32 @@ struct Ranges {
   double depth() const { return 4 * element + 2 * reach + skin; }  // 4E + R, R = 2 reach + skin
 };
 
-Ranges local_ranges(const HydroModel& model, const ParticleView& v, const double* X, bool owned_only) {
+// An element extent measured elsewhere (>= 0) is taken as it is.
+Ranges local_ranges(const HydroModel& model, const ParticleView& v, const double* X, bool owned_only,
+                    double measured_extent = -1) {
   Ranges r;
   const double xi = std::max(1.0, model.settings().pair.contact_xi);
   double max_h0 = 0;
-  std::unordered_map<int, std::size_t> row;
-  if (v.corners) {
-    row.reserve(v.n);
-    for (std::size_t i = 0; i < v.n; ++i) row[v.id[i]] = i;
+  const bool measure = v.corners && measured_extent < 0;
+  if (!measure) r.element = std::max(0.0, measured_extent);
+  // Row of each id (dense, as the model's own map: a hash map here cost 3 % of a run).
+  std::vector<int> row;
+  if (measure) {
+    int max_id = -1;
+    for (std::size_t i = 0; i < v.n; ++i) max_id = std::max(max_id, v.id[i]);
+    row.assign(static_cast<std::size_t>(max_id + 1), -1);
+    for (std::size_t i = 0; i < v.n; ++i) row[v.id[i]] = static_cast<int>(i);
   }
   for (std::size_t i = 0; i < v.n; ++i) {
     const double* x = X + i * state::block;
     max_h0 = std::max(max_h0, v.h0[i]);
     r.reach = std::max(r.reach, xi * v.h0[i] * x[state::stretch]);
-    if (!v.corners || !(v.flags[i] & flag::has_element) || x[state::bond] == 0) continue;
+    if (!measure || !(v.flags[i] & flag::has_element) || x[state::bond] == 0) continue;
     if (owned_only && !v.is_owned(i)) continue;
     for (int a = 0; a < 8; ++a) {
-      const auto it = row.find(v.corners[8 * i + a]);
-      if (it == row.end()) continue;
-      const double* y = X + it->second * state::block;
+      const int corner = v.corners[8 * i + a];
+      if (corner < 0 || corner >= static_cast<int>(row.size()) || row[corner] < 0) continue;
+      const double* y = X + static_cast<std::size_t>(row[corner]) * state::block;
       double d2 = 0;
       for (int d = 0; d < 3; ++d) d2 += (y[state::c + d] - x[state::c + d]) * (y[state::c + d] - x[state::c + d]);
       r.element = std::max(r.element, std::sqrt(d2));
@@ -174,7 +182,7 @@ PetscErrorCode ModelState(AppCtx* ctx, const PetscScalar* u, const ParticleView*
   if (ctx->log_events.registered) PetscCall(PetscLogEventBegin(ctx->log_events.halo, 0, 0, 0, 0));
   constexpr int B = state::block;
   for (std::size_t i = 0; i < h.n_owned; ++i)
-    std::copy(u + i * B, u + (i + 1) * B, h.X.data() + static_cast<std::size_t>(h.row_of_owned[i]) * B);
+    std::memcpy(h.X.data() + static_cast<std::size_t>(h.row_of_owned[i]) * B, u + i * B, sizeof(double) * B);  // inlined: a fixed size
   PetscCall(PetscSFBcastBegin(h.sf, h.state_type, u, h.X.data(), MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(h.sf, h.state_type, u, h.X.data(), MPI_REPLACE));
   if (ctx->log_events.registered) PetscCall(PetscLogEventEnd(ctx->log_events.halo, 0, 0, 0, 0));
@@ -193,7 +201,7 @@ PetscErrorCode StoreOwnedRows(AppCtx* ctx, const double* rows, PetscScalar* u) {
   constexpr int B = state::block;
   for (std::size_t i = 0; i < h.n_owned; ++i) {
     const double* r = rows + static_cast<std::size_t>(h.row_of_owned[i]) * B;
-    std::copy(r, r + B, u + i * B);
+    std::memcpy(u + i * B, r, sizeof(double) * B);
   }
   PetscFunctionReturn(0);
 }
@@ -232,10 +240,9 @@ PetscErrorCode CheckHalo(AppCtx* ctx, double dt, bool* due) {
   if (!h.active) PetscFunctionReturn(0);
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(ctx->X, &u));
-  const ParticleView* v;
-  double* x;
-  PetscCall(ModelState(ctx, u, &v, &x));
-  Ranges r = local_ranges(*ctx->model, *v, x, true);
+  // The halo rows hold this step's end: the element update gathered them, and it moves no
+  // particle (no second broadcast); it also measured the elements' extent.
+  Ranges r = local_ranges(*ctx->model, h.view, h.X.data(), true, h.element_extent);
   // Drift since the build, and what the next step can add (twice the fastest particle's move).
   double drift2 = 0, speed2 = 0;
   for (std::size_t i = 0; i < h.n_owned; ++i) {

@@ -136,6 +136,7 @@ PetscErrorCode PostStep(TS ts) {
     ElementUpdate up = ctx->model->update_elements(*view, x, dt);
     PetscCall(StoreOwnedRows(ctx, x, u));
     PetscCall(VecRestoreArray(U, &u));
+    ctx->halo.element_extent = up.largest_extent;
     if (ctx->halo.active) PetscCall(ReduceElementUpdate(ctx, &up));
     ctx->plastic_work += up.plastic_work;
     ctx->damage_energy += up.damage_energy;

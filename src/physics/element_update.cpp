@@ -18,6 +18,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
   // Thermo (pressure, temperature) and the id map. A state in numerical trouble is left as it
   // is: the next evaluation reports it.
   if (!prepare(view, X)) return out;
+  out.largest_extent = 0;
   end_grace(view);
   std::vector<double>& received = released_energy_;  // per particle, added to its entropy at the end
   received.assign(view.n, 0.0);
@@ -37,12 +38,14 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
   ElementUpdate ghost_tally;  // the elements of ghost body centres
   for (std::size_t e = 0; e < view.n; ++e) {
     if (!gather_element(view, X, e, in)) continue;
+    const bool owned = view.is_owned(e);
+    if (owned)
+      for (int a = 0; a < 8; ++a) out.largest_extent = std::max(out.largest_extent, (in.x[a] - in.x[8]).norm());
     const MaterialModel& mm = materials_[view.material[e]];
     if (!mm.yield) continue;
     double* s = X + e * state::block;
     // Every element whose particles are all here is updated (its released energy reaches owned
     // particles), but only the owner of its body centre counts it and reports its grace.
-    const bool owned = view.is_owned(e);
     ElementUpdate& tally = owned ? out : ghost_tally;
     const ElementResult before = respond(view, e, in);
     const double W0 = before.deviatoric_energy + before.volumetric_energy;
