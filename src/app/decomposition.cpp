@@ -99,9 +99,12 @@ Ranges global_ranges(MPI_Comm comm, const Ranges& local) {
   return Ranges{v[0], v[1], v[2]};
 }
 
-// The work of a particle for the partition: its pairs and, for a body centre, its element.
+// The work of a particle for the partition: its pairs and, for a body centre, its element. An
+// element's forces and once-per-step update cost about five times a particle's pairs, thermo
+// and list (-log_view of bench/strong_scaling.py on one rank: 75 s for 1.2e5 elements, 32 s
+// for 2.6e5 particles).
 int particle_weight(const ParticleView& v, std::size_t i) {
-  return (v.corners && (v.flags[i] & flag::has_element)) ? 3 : 1;
+  return (v.corners && (v.flags[i] & flag::has_element)) ? 6 : 1;
 }
 
 // METIS over the occupied cells (26-neighbour graph), on rank 0; every rank gets the owners.
