@@ -1,6 +1,7 @@
 // The once-per-step element updates (method.md §4-§6): plastic flow by the report's rule,
 // failure and damage growth, and the released stored energy into particle entropy.
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "kessler/hydro_model.hpp"
@@ -35,17 +36,38 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       received[k] += mirrors_.images_sharing(view.flags[k]) * released * in.mass[a] / msum;
     }
   };
+  // On many ranks, the elements whose update can reach an owned particle: those with an owned
+  // node (their energy goes to it) and those that share a node with one (an erosion changes what
+  // a neighbour's erosion opens). The halo holds these whole; the others are their owners' work.
+  std::vector<char> near;
+  if (view.owned) {
+    near.assign(view.n, 0);
+    for (std::size_t e = 0; e < view.n; ++e) {
+      if (!element_acts(view, X, e)) continue;
+      std::array<int, 9> nodes;
+      for (int a = 0; a < 8; ++a) nodes[a] = local_of_id_[view.corners[8 * e + a]];
+      nodes[8] = static_cast<int>(e);
+      bool touches = false;
+      for (int k : nodes) touches = touches || view.owned[k];
+      if (touches)
+        for (int k : nodes) near[k] = 1;
+    }
+  }
   ElementUpdate ghost_tally;  // the elements of ghost body centres
   for (std::size_t e = 0; e < view.n; ++e) {
     if (!gather_element(view, X, e, in)) continue;
     const bool owned = view.is_owned(e);
     if (owned)
       for (int a = 0; a < 8; ++a) out.largest_extent = std::max(out.largest_extent, (in.x[a] - in.x[8]).norm());
+    if (view.owned) {
+      bool reaches = false;
+      for (int a = 0; a < 9; ++a) reaches = reaches || near[in.nodes[a]];
+      if (!reaches) continue;
+    }
     const MaterialModel& mm = materials_[view.material[e]];
     if (!mm.yield) continue;
     double* s = X + e * state::block;
-    // Every element whose particles are all here is updated (its released energy reaches owned
-    // particles), but only the owner of its body centre counts it and reports its grace.
+    // Only the owner of the body centre counts an element and reports its grace.
     ElementUpdate& tally = owned ? out : ghost_tally;
     const ElementResult before = respond(view, e, in);
     const double W0 = before.deviatoric_energy + before.volumetric_energy;

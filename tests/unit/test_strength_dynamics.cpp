@@ -241,6 +241,67 @@ TEST(StrengthDynamics, ErosionThatCannotPayKeepsOpenedPairsOutOfContactUntilThey
   EXPECT_EQ(model.grace_count(), 0u);
 }
 
+// On many ranks a rank updates the elements that can reach the particles it owns and leaves the
+// others to their owners; between steps its ghosts take their owners' state (the halo). A model
+// that owns a slab of an eroding, compressed lattice (every element erodes in the same pass, so
+// an erosion changes what its neighbour's erosion opens) must then give its owned particles the
+// state the model of the whole lattice gives them, bit for bit, step by step.
+TEST(StrengthDynamics, AnOwnerOfPartOfTheLatticeUpdatesItsParticlesAsTheWholeDoes) {
+  BodySpec block = strength_block();
+  block.geometry.size = Eigen::Vector3d(0.2, 0.1, 0.1);  // 8 cells along x
+  // The owner holds the two cell columns at low x, or at high x (elements before and after
+  // its own in the order of the update); the rest are its ghosts.
+  for (const double side : {-1.0, 1.0}) {
+    HydroModel whole = weak_aluminium_model(0.0, MirrorImages());
+    HydroModel part = weak_aluminium_model(0.0, MirrorImages());
+    ParticleSet set = build_particles({block}, whole, nullptr);
+    for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= 0.75;
+    const ParticleView view = set.view();
+    std::vector<char> owned(set.size(), 0);
+    std::size_t n_owned = 0;
+    for (std::size_t i = 0; i < set.size(); ++i)
+      n_owned += owned[i] = side * set.state[i * state::block + 0] > 0.75 * 0.05 - 1e-9;
+    ParticleView part_view = view;
+    part_view.owned = owned.data();
+    std::vector<double> X = set.state, Y = set.state;
+    std::size_t eroded = 0, eroded_owned = 0, graced = 0, entropy_changed = 0;
+    for (int step = 0; step < 12; ++step) {
+      const ElementUpdate a = whole.update_elements(view, X.data(), 1e-4);
+      const ElementUpdate b = part.update_elements(part_view, Y.data(), 1e-4);
+      eroded += a.eroded;
+      eroded_owned += b.eroded;
+      graced += a.graced;
+      for (std::size_t i = 0; i < set.size(); ++i) {
+        const double* x = &X[i * state::block];
+        double* y = &Y[i * state::block];
+        if (owned[i]) {
+          ASSERT_EQ(std::memcmp(x, y, sizeof(double) * state::block), 0)
+              << "side " << side << ", owned particle " << i << ", step " << step;
+          entropy_changed += x[state::entropy] != set.state[i * state::block + state::entropy];
+        } else {
+          std::memcpy(y, x, sizeof(double) * state::block);  // the halo
+        }
+      }
+      // The forces on the owned particles follow, with the pairs the erosions opened or kept
+      // out of contact (grace).
+      std::vector<double> dX(X.size()), dY(Y.size());
+      ASSERT_TRUE(whole.rhs(view, X.data(), dX.data()));
+      ASSERT_TRUE(part.rhs(part_view, Y.data(), dY.data()));
+      for (std::size_t i = 0; i < set.size(); ++i)
+        if (owned[i])
+          ASSERT_EQ(std::memcmp(&dX[i * state::block], &dY[i * state::block], sizeof(double) * state::block), 0)
+              << "side " << side << ", rate of owned particle " << i << ", step " << step;
+    }
+    std::printf("side %+g: %zu of %zu particles owned; eroded %zu (%zu of owned body centres), %zu pairs in grace\n",
+                side, n_owned, set.size(), eroded, eroded_owned, graced);
+    EXPECT_EQ(eroded, whole.balance(view, set.state.data()).elements);
+    EXPECT_GT(eroded_owned, 0u);
+    EXPECT_LT(eroded_owned, eroded);
+    EXPECT_GT(graced, 0u);
+    EXPECT_GT(entropy_changed, 0u);
+  }
+}
+
 // The first stage of a step reuses the element responses the end-of-step update computed: the
 // right-hand side is bit for bit the one a model without them computes, for elements that
 // yielded, failed or stayed elastic.
