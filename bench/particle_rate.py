@@ -18,13 +18,14 @@ import argparse
 import json
 import math
 import os
-import re
 import resource
 import shutil
 import subprocess
 import sys
 import tempfile
 import time
+
+from benchlib import emit, parse_log_view
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -112,20 +113,6 @@ def kinetic_converted(outdir):
         return math.nan
 
 
-def parse_log_view(path):
-    """Max time of the whole run and of TSStep / TSFunctionEval from an ascii -log_view."""
-    total, events = None, {}
-    with open(path) as f:
-        for line in f:
-            m = re.match(r"Time \(sec\):\s+(\S+)", line)
-            if m:
-                total = float(m.group(1))
-            m = re.match(r"(TSStep|TSFunctionEval)\s+(\d+)\s+\S+\s+(\S+)", line)
-            if m:
-                events[m.group(1)] = (int(m.group(2)), float(m.group(3)))
-    return total, events
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("kessler", nargs="?", default=os.path.join(REPO, "build", "kessler"),
@@ -188,7 +175,7 @@ def main():
                 out_lv = os.path.join(work, name + "_log_view")
                 _, row["load_lv"], _ = run(kessler, args + ["-log_view", ":" + lv], out_lv,
                                            os.path.join(work, f"{name}_log_view.log"))
-                total, ev = parse_log_view(lv)
+                total, ev = parse_log_view(lv, ("TSStep", "TSFunctionEval"))
                 if total and "TSStep" in ev:
                     row["ts_share"] = ev["TSStep"][1] / total
                     row["ts_rate"] = row["particles"] * ev["TSStep"][0] / ev["TSStep"][1]
@@ -229,11 +216,7 @@ def main():
         "initial kinetic energy turned into internal and contact energy by the end; load: highest 1-minute load average seen "
         "before the timed runs / before the -log_view run (the benchmark itself adds about 1).",
     ]
-    text = "\n".join(lines)
-    print(text)
-    if opt.markdown:
-        with open(opt.markdown, "w") as f:
-            f.write(text + "\n")
+    emit(lines, opt.markdown)
 
 
 if __name__ == "__main__":

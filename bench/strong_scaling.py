@@ -25,6 +25,8 @@ import sys
 import tempfile
 import time
 
+from benchlib import emit, parse_log_view
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 EVENTS = ["TSStep", "TSFunctionEval", "KesNeighbours", "KesPairForces", "KesElemForces", "KesElemUpdate",
@@ -56,20 +58,6 @@ def scene_options(a, width, thickness, wall_thickness, standoff, diameter, veloc
     for k, v in opts.items():
         args += [f"-{k}", f"{v:.10g}" if isinstance(v, float) else str(v)]
     return args
-
-
-def parse_log_view(path):
-    """Total time and, per event, (count, max time over ranks, max/min time ratio)."""
-    total, events = None, {}
-    with open(path) as f:
-        for line in f:
-            m = re.match(r"Time \(sec\):\s+(\S+)", line)
-            if m:
-                total = float(m.group(1))
-            m = re.match(r"(\w+)\s+(\d+)\s+(\S+)\s+(\S+)\s+(\S+)\s", line)
-            if m and m.group(1) in EVENTS:
-                events[m.group(1)] = (int(m.group(2)), float(m.group(4)), float(m.group(5)))
-    return total, events
 
 
 def run(kessler, ranks, args, outdir, log):
@@ -136,7 +124,7 @@ def main():
                       f"{summary['particle_steps_per_s']:.3g} particle-steps/s, load before {load:.2f}",
                       file=sys.stderr, flush=True)
                 if best is None or summary["wall_time_s"] < best[0]["wall_time_s"]:
-                    best = (summary, load, balance, parse_log_view(lv))
+                    best = (summary, load, balance, parse_log_view(lv, EVENTS))
             summary, load, balance, (total, ev) = best
             rows.append({"ranks": ranks, "summary": summary, "load": load, "balance": balance, "total": total, "ev": ev})
     finally:
@@ -172,11 +160,7 @@ def main():
         "neighbouring cells on different ranks); shares: the event's time (maximum over ranks) over the "
         "run's time in -log_view.",
     ]
-    text = "\n".join(lines)
-    print(text)
-    if opt.markdown:
-        with open(opt.markdown, "w") as f:
-            f.write(text + "\n")
+    emit(lines, opt.markdown)
 
 
 if __name__ == "__main__":

@@ -81,8 +81,6 @@ struct Halo {
   long balanced_step = -1;
   // The halo as built: its depth, and the owned particles' positions then.
   double depth = 0;
-  // The largest element extent this step's element update measured (-1: none).
-  double element_extent = -1;
   std::vector<double> built_xyz;
   std::size_t n_owned = 0, n_ghost = 0;
   std::size_t n_total = 0;                // owned particles of all ranks
@@ -173,8 +171,8 @@ PetscErrorCode LocalParticleCount(AppCtx* ctx, PetscInt* n);
 // decomposition.cpp (many ranks; on one rank these are pass-throughs)
 PetscErrorCode Decompose(AppCtx* ctx, bool force_balance);  // migrate to the cells' owners, build the halo
 // Will the halo still cover the next step? Reads the halo rows as the step's element update
-// left them (positions of the step's end).
-PetscErrorCode CheckHalo(AppCtx* ctx, double dt, bool* due);
+// left them (positions of the step's end), with the element extent it measured (< 0: none).
+PetscErrorCode CheckHalo(AppCtx* ctx, double dt, double element_extent, bool* due);
 // The model's view and state rows for the swarm state u (ghost rows filled), and the rows back.
 PetscErrorCode ModelState(AppCtx* ctx, const PetscScalar* u, const ParticleView** view, double** x);
 PetscErrorCode StoreOwnedRows(AppCtx* ctx, const double* rows, PetscScalar* u);

@@ -262,6 +262,8 @@ class HydroModel {
     std::array<double, 9> stretch, mass;
     ElementInternal internal;
   };
+  // The local indices of element e's particles: corners 0..7, body centre 8 (all here).
+  std::array<int, 9> element_nodes(const ParticleView& view, std::size_t e) const;
   bool gather_element(const ParticleView& view, const double* X, std::size_t e, ElementInputs& in) const;
   ElementResult respond(const ParticleView& view, std::size_t e, const ElementInputs& in);
   template <class Visit>
@@ -269,6 +271,12 @@ class HydroModel {
   // Does a pair or an element act on a particle owned here? (Else only ghosts would get its forces.)
   bool acts_on_owned(const ParticleView& view, int i, int j, bool real_j) const {
     return !view.owned || view.owned[i] || (real_j && view.owned[j]);
+  }
+  static bool acts_on_owned(const ParticleView& view, const std::array<int, 9>& nodes) {
+    if (!view.owned) return true;
+    for (int k : nodes)
+      if (view.owned[k]) return true;
+    return false;
   }
   // The once-per-step update evaluates every element at the end of the step; an element it
   // leaves unchanged (or whose change it evaluated) is evaluated at the same inputs by the first

@@ -236,7 +236,7 @@ PetscErrorCode DestroyHalo(AppCtx* ctx) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode CheckHalo(AppCtx* ctx, double dt, bool* due) {
+PetscErrorCode CheckHalo(AppCtx* ctx, double dt, double element_extent, bool* due) {
   PetscFunctionBeginUser;
   Halo& h = ctx->halo;
   *due = false;
@@ -245,7 +245,7 @@ PetscErrorCode CheckHalo(AppCtx* ctx, double dt, bool* due) {
   PetscCall(VecGetArrayRead(ctx->X, &u));
   // The halo rows hold this step's end: the element update gathered them, and it moves no
   // particle (no second broadcast); it also measured the elements' extent.
-  Ranges r = local_ranges(*ctx->model, h.view, h.X.data(), true, h.element_extent);
+  Ranges r = local_ranges(*ctx->model, h.view, h.X.data(), true, element_extent);
   // Drift since the build, and what the next step can add (twice the fastest particle's move).
   double drift2 = 0, speed2 = 0;
   for (std::size_t i = 0; i < h.n_owned; ++i) {

@@ -123,6 +123,7 @@ PetscErrorCode PostStep(TS ts) {
     PetscCall(StopRun(ctx, ts, message));
     PetscFunctionReturn(0);
   }
+  double element_extent = -1;  // what the element update measured, for the halo check below
   {
     // Plastic flow, failure and damage once per step, at fixed positions; the released energy
     // goes into entropy. Changing the state invalidates a first-same-as-last stage.
@@ -136,7 +137,7 @@ PetscErrorCode PostStep(TS ts) {
     ElementUpdate up = ctx->model->update_elements(*view, x, dt);
     PetscCall(StoreOwnedRows(ctx, x, u));
     PetscCall(VecRestoreArray(U, &u));
-    ctx->halo.element_extent = up.largest_extent;
+    element_extent = up.largest_extent;
     if (ctx->halo.active) PetscCall(ReduceElementUpdate(ctx, &up));
     ctx->plastic_work += up.plastic_work;
     ctx->damage_energy += up.damage_energy;
@@ -175,7 +176,7 @@ PetscErrorCode PostStep(TS ts) {
   if (ctx->halo.active) {
     // Many ranks: migrate and rebuild the halo before it could miss a neighbour, and balance.
     bool due;
-    PetscCall(CheckHalo(ctx, ctx->next_dt, &due));
+    PetscCall(CheckHalo(ctx, ctx->next_dt, element_extent, &due));
     const long interval = ctx->config.balance_interval;
     if (due || (interval > 0 && step - ctx->halo.balanced_step >= interval)) {
       ctx->decompose_due = true;

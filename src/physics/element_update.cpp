@@ -1,7 +1,6 @@
 // The once-per-step element updates (method.md §4-§6): plastic flow by the report's rule,
 // failure and damage growth, and the released stored energy into particle entropy.
 #include <algorithm>
-#include <array>
 #include <cmath>
 
 #include "kessler/hydro_model.hpp"
@@ -44,12 +43,8 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     near.assign(view.n, 0);
     for (std::size_t e = 0; e < view.n; ++e) {
       if (!element_acts(view, X, e)) continue;
-      std::array<int, 9> nodes;
-      for (int a = 0; a < 8; ++a) nodes[a] = local_of_id_[view.corners[8 * e + a]];
-      nodes[8] = static_cast<int>(e);
-      bool touches = false;
-      for (int k : nodes) touches = touches || view.owned[k];
-      if (touches)
+      const std::array<int, 9> nodes = element_nodes(view, e);
+      if (acts_on_owned(view, nodes))
         for (int k : nodes) near[k] = 1;
     }
   }

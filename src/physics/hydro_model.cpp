@@ -344,13 +344,19 @@ const ElementReference& HydroModel::element_reference(double h0) {
   return element_refs_.back().second;
 }
 
+std::array<int, 9> HydroModel::element_nodes(const ParticleView& view, std::size_t e) const {
+  std::array<int, 9> nodes;
+  for (int a = 0; a < 8; ++a) nodes[a] = local_of_id_[view.corners[8 * e + a]];
+  nodes[8] = static_cast<int>(e);
+  return nodes;
+}
+
 bool HydroModel::gather_element(const ParticleView& view, const double* X, std::size_t e, ElementInputs& in) const {
   if (!element_acts(view, X, e)) return false;  // released (its particles are hydrodynamic) or a corner gone
   const double* s = X + e * state::block;
   in.internal.d = s[state::deviatoric_damage];
   in.internal.D = s[state::normal_damage];
-  for (int a = 0; a < 8; ++a) in.nodes[a] = local_of_id_[view.corners[8 * e + a]];
-  in.nodes[8] = static_cast<int>(e);
+  in.nodes = element_nodes(view, e);
   for (int a = 0; a < 9; ++a) {
     const double* q = X + static_cast<std::size_t>(in.nodes[a]) * state::block;
     in.x[a] = Eigen::Vector3d(q[state::c], q[state::c + 1], q[state::c + 2]);
@@ -379,12 +385,7 @@ void HydroModel::for_each_element(const ParticleView& view, const double* X, Vis
   ElementInputs in;
   std::array<double, 44> key;
   for (std::size_t e = 0; e < view.n; ++e) {
-    if (!gather_element(view, X, e, in)) continue;
-    if (view.owned) {
-      bool owned = false;
-      for (int a = 0; a < 9; ++a) owned = owned || view.owned[in.nodes[a]];
-      if (!owned) continue;
-    }
+    if (!gather_element(view, X, e, in) || !acts_on_owned(view, in.nodes)) continue;
     CachedResponse& cached = response_cache_[e];
     if (cached.valid) {
       response_inputs(in, key);
