@@ -20,12 +20,16 @@ class NeighbourList {
   std::size_t builds() const { return builds_; }
 
  private:
+  void sort_pairs(std::vector<std::array<int, 2>>& pairs, std::size_t n_first);
+
   std::vector<std::array<int, 2>> real_pairs_;
   std::vector<std::array<int, 2>> ghost_pairs_;
   std::vector<std::uint64_t> keys_;
   std::vector<int> order_;
   std::vector<std::uint64_t> cell_keys_;
   std::vector<int> cell_start_;
+  std::vector<std::size_t> bucket_start_;
+  std::vector<std::array<int, 2>> sorted_;
   std::size_t builds_ = 0;
 };
 

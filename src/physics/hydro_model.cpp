@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <optional>
@@ -28,6 +29,21 @@ void HydroModel::flag_trouble(std::size_t i, const char* criterion, double value
   trouble_.criterion = criterion;
   trouble_.value = value;
 }
+
+namespace {
+// One test for a whole state row: an integer OR over the exponent checks vectorizes, where
+// a branch per entry does not.
+inline bool all_finite(const double* x, int n) {
+  constexpr std::uint64_t exponent = 0x7ff0000000000000ULL;
+  std::uint64_t bad = 0;
+  for (int k = 0; k < n; ++k) {
+    std::uint64_t bits;
+    std::memcpy(&bits, x + k, sizeof bits);
+    bad |= static_cast<std::uint64_t>((bits & exponent) == exponent);
+  }
+  return bad == 0;
+}
+}  // namespace
 
 bool HydroModel::evaluate_thermo(const ParticleView& view, const double* X) {
   trouble_ = Trouble{};
@@ -56,11 +72,12 @@ bool HydroModel::evaluate_thermo(const ParticleView& view, const double* X) {
     double F = x[state::stretch];
     // A ghost's trouble is its owner's to report.
     const bool owned = view.is_owned(i);
-    for (int k = 0; k < state::block; ++k)
-      if (!std::isfinite(x[k])) {
-        if (owned) flag_trouble(i, "non-finite state", x[k]);
-        break;
-      }
+    if (!all_finite(x, state::block))
+      for (int k = 0; k < state::block; ++k)
+        if (!std::isfinite(x[k])) {
+          if (owned) flag_trouble(i, "non-finite state", x[k]);
+          break;
+        }
     if (thermo_inputs_[2 * i] == F && thermo_inputs_[2 * i + 1] == x[state::entropy]) continue;
     thermo_inputs_[2 * i] = std::numeric_limits<double>::quiet_NaN();
     if (!(F > 0)) {

@@ -96,8 +96,32 @@ void NeighbourList::build(const double* xyz, const double* reach, std::size_t n_
     }
   }
   // Sorted pairs give a reproducible summation order whatever the cell layout.
-  std::sort(real_pairs_.begin(), real_pairs_.end());
-  std::sort(ghost_pairs_.begin(), ghost_pairs_.end());
+  sort_pairs(real_pairs_, n_real);
+  sort_pairs(ghost_pairs_, n_real);
+}
+
+// The lexicographic order of std::sort in linear time: the first index is a real particle,
+// so a counting sort on it leaves buckets of a few pairs (the neighbours of one particle), and
+// an insertion sort orders each bucket by the second index.
+void NeighbourList::sort_pairs(std::vector<std::array<int, 2>>& pairs, std::size_t n_first) {
+  bucket_start_.assign(n_first + 1, 0);
+  for (const auto& pr : pairs) ++bucket_start_[static_cast<std::size_t>(pr[0]) + 1];
+  for (std::size_t i = 0; i < n_first; ++i) bucket_start_[i + 1] += bucket_start_[i];
+  sorted_.resize(pairs.size());
+  for (const auto& pr : pairs) sorted_[bucket_start_[pr[0]]++] = pr;
+  // bucket_start_[i] is now the end of bucket i, i.e. the start of bucket i + 1.
+  std::size_t begin = 0;
+  for (std::size_t i = 0; i < n_first; ++i) {
+    const std::size_t end = bucket_start_[i];
+    for (std::size_t a = begin + 1; a < end; ++a) {
+      const std::array<int, 2> pr = sorted_[a];
+      std::size_t b = a;
+      for (; b > begin && sorted_[b - 1][1] > pr[1]; --b) sorted_[b] = sorted_[b - 1];
+      sorted_[b] = pr;
+    }
+    begin = end;
+  }
+  pairs.swap(sorted_);
 }
 
 }  // namespace kessler

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <Eigen/Geometry>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -176,6 +177,33 @@ TEST(HydroModel, BodyWithElementsInItsReferenceStateStaysAtRest) {
   double vmax = 0;
   rk2_steps(*model, set, 500, 0.3, &vmax);
   EXPECT_LT(vmax, 1e-8 * model->materials()[0].material.c0);
+}
+
+// Any non-finite entry of any particle's state row, in any slot (element variables too),
+// stops the evaluation and names that particle; a clean state evaluates.
+TEST(HydroModel, NonFiniteStateInAnySlotIsTrouble) {
+  auto model = make_model({builtin("al6061t6")});
+  BodySpec block = box("block", {0.08, 0.08, 0.08}, {0, 0, 0}, 0.02, 0);
+  block.strength = true;
+  ParticleSet set = build_particles({block}, *model, nullptr);
+  std::vector<double> rate(set.state.size());
+  ASSERT_TRUE(model->rhs(set.view(), set.state.data(), rate.data()));
+  const std::size_t victim = set.size() / 2;
+  const double bad[3] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                         -std::numeric_limits<double>::infinity()};
+  for (int k = 0; k < state::block; ++k)
+    for (double value : bad) {
+      std::vector<double> X = set.state;
+      X[victim * state::block + k] = value;
+      EXPECT_FALSE(model->rhs(set.view(), X.data(), rate.data())) << "slot " << k << " value " << value;
+      EXPECT_EQ(model->trouble().criterion, "non-finite state") << "slot " << k;
+      EXPECT_EQ(model->trouble().index, victim) << "slot " << k;
+    }
+  // The largest finite values are not trouble of this kind.
+  std::vector<double> X = set.state;
+  X[victim * state::block + state::element] = std::numeric_limits<double>::max();
+  model->rhs(set.view(), X.data(), rate.data());
+  EXPECT_NE(model->trouble().criterion, "non-finite state");
 }
 
 TEST(HydroModel, EntropyProductionIsNonNegative) {
