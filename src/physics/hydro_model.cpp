@@ -259,15 +259,15 @@ void HydroModel::mark_bound_pairs(const ParticleView& view, const double* X) {
   grace_listed_.clear();
   if (!settings_.bonded || !view.corners) return;
   // Eroded elements that still act (waiting to release) hold only their own corner-centre pairs.
+  std::array<int, 9> nodes;
   for (std::size_t e = 0; e < n_real_; ++e) {
-    if (!element_acts(view, X, e)) continue;
+    if (!element_acts(view, X, e, &nodes)) continue;
     const double* s = X + e * state::block;
     if (eroded(s[state::deviatoric_damage], s[state::normal_damage])) {
       limbo_[e] = 1;
       continue;
     }
-    held_[e]++;
-    for (int a = 0; a < 8; ++a) held_[local_of_id_[view.corners[8 * e + a]]]++;
+    for (int node : nodes) held_[node]++;
   }
   // Pairs in grace that are not listed have separated beyond reach: their grace ends here.
   decltype(grace_) listed_grace;
