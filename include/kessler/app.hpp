@@ -26,6 +26,7 @@ struct RunConfig {
   double output_interval = 0;   // us (0: start and end only)
   double cfl = 0.3;
   double dt_min = 0;            // us: a step below this stops the run
+  double energy_error_limit = 0.1;  // energy error (of EnergyScale) above which the run stops (0: never)
   double dt_fixed = 0;          // us: > 0 replaces the stable-step rule (convergence studies)
   long history_interval = 10;   // steps between history.csv lines
   double progress_interval = 5; // s of wall time between progress lines (0: off)
@@ -190,6 +191,8 @@ PetscErrorCode ResumeFromRestart(AppCtx* ctx);                         // after 
 bool RestoreDecomposition(AppCtx* ctx);  // the saved cells' owners, if saved on as many ranks
 std::vector<std::string> HistoryColumns();                             // of history.csv, in RecordHistory's order
 PetscErrorCode RecordHistory(AppCtx* ctx, double time, long step, double dt);
+double EnergyScale(const AppCtx* ctx);  // the initial kinetic energy, or |initial total| at rest
+double EnergyError(const AppCtx* ctx);  // total + removed - initial, at the last history line
 PetscErrorCode ReportProgress(AppCtx* ctx, double time, long step, bool force);
 PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step);
 PetscErrorCode TimeStepperName(TS ts, std::string* name);  // "rk 2a", "euler", ...

@@ -182,11 +182,17 @@ PetscErrorCode TimeStepperName(TS ts, std::string* name) {
   PetscFunctionReturn(0);
 }
 
+double EnergyScale(const AppCtx* ctx) {
+  return ctx->initial.kinetic > 0 ? ctx->initial.kinetic : std::abs(ctx->initial.total());
+}
+
+double EnergyError(const AppCtx* ctx) { return ctx->last_total + ctx->removed_energy - ctx->initial.total(); }
+
 PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step) {
   PetscFunctionBeginUser;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx->timers.start).count();
-  const double scale = ctx->initial.kinetic > 0 ? ctx->initial.kinetic : std::abs(ctx->initial.total());
-  const double final_error = ctx->last_total + ctx->removed_energy - ctx->initial.total();
+  const double scale = EnergyScale(ctx);
+  const double final_error = EnergyError(ctx);
   std::string scheme;
   PetscCall(TimeStepperName(ctx->ts, &scheme));
   PetscInt n;

@@ -162,7 +162,26 @@ PetscErrorCode PostStep(TS ts) {
     PetscCall(StopRun(ctx, ts, s.str()));
     PetscFunctionReturn(0);
   }
-  if (step % ctx->config.history_interval == 0) PetscCall(RecordHistory(ctx, t, step, dt));
+  if (step % ctx->config.history_interval == 0) {
+    PetscCall(RecordHistory(ctx, t, step, dt));
+    // An explicit scheme past its stability limit (too large a -kessler_cfl for it) gains
+    // energy without bound, long before a density goes negative. The balance is global, so
+    // every rank stops at the same line.
+    const double limit = ctx->config.energy_error_limit, scale = EnergyScale(ctx), error = EnergyError(ctx);
+    if (limit > 0 && scale > 0 && !(std::abs(error) <= limit * scale)) {
+      std::string scheme;
+      PetscCall(TimeStepperName(ts, &scheme));
+      std::ostringstream s;
+      s << "energy error at t = " << t << " us (step " << step << "): " << error / scale << " of the "
+        << (ctx->initial.kinetic > 0 ? "initial kinetic" : "initial total") << " energy, beyond -kessler_energy_error_limit "
+        << limit << "; the step (";
+      if (ctx->config.dt_fixed > 0) s << "-kessler_dt_fixed " << ctx->config.dt_fixed << " us";
+      else s << "dt " << dt << " us, -kessler_cfl " << ctx->config.cfl;
+      s << ") is unstable for " << scheme;
+      PetscCall(StopRun(ctx, ts, s.str()));
+      PetscFunctionReturn(0);
+    }
+  }
   PetscCall(ReportProgress(ctx, t, step, false));
   if (ctx->config.max_steps >= 0 && step >= ctx->config.max_steps) {
     PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_ITS));

@@ -29,6 +29,7 @@ cases = [
     ("ts_max_steps_abc", collision + ["-ts_max_steps", "abc"], ["-ts_max_steps", "no integer value"]),
     ("ts_misspelt", collision + ["-ts_max_tme", "0.3"], ["-ts_max_tme", "unknown option"]),
     ("cfl_negative", collision + ["-kessler_cfl", "-1"], ["-kessler_cfl", "must be > 0"]),
+    ("energy_error_limit_negative", collision + ["-kessler_energy_error_limit", "-1"], ["-kessler_energy_error_limit", "must be >= 0"]),
     ("cfl_no_value", collision + ["-kessler_cfl"], ["-kessler_cfl", "without a value"]),
     ("cfl_misspelt", collision + ["-kessler_cfll", "0.3"], ["-kessler_cfll", "unknown option"]),
     ("history_interval_zero", collision + ["-kessler_history_interval", "0"],

@@ -9,7 +9,8 @@ import kessler_testlib as kt
 k = kt.parse_args()
 c = kt.Checks("integrators")
 schemes = {
-    "euler": (["-ts_type", "euler"], None),
+    # Without the energy-error stop: euler gains 0.3 of the kinetic energy by the end.
+    "euler": (["-ts_type", "euler", "-kessler_energy_error_limit", "0"], None),
     "rk2a": (["-ts_type", "rk", "-ts_rk_type", "2a"], 1e-3),
     "rk3": (["-ts_type", "rk", "-ts_rk_type", "3"], 1e-3),
     "rk4": (["-ts_type", "rk", "-ts_rk_type", "4"], 1e-3),
