@@ -6,7 +6,9 @@ acting element), two of them connected when closer than 1.05 lattice spacings (c
 centre is 0.87 a, along a cube edge a). Its length is its extent along its own principal axis,
 scaled by the ratio of the nominal length to the same extent at t = 0 (so that the lattice's
 ragged ends do not count); its velocity is the mean velocity of its particles (all particles of
-a rod built from whole lattice cubes have one mass).
+a rod built from whole lattice cubes have one mass). A rod that bends is longer along its arc
+than along its axis, so its length by mass is printed too: the nominal length times the
+piece's share of the rod's particles (a mushroomed nose counts in full).
 
     /usr/bin/python3 tools/rod_residual.py OUTPUT_DIR [--body 0] [--length 7.67] [--json FILE]
 """
@@ -72,18 +74,20 @@ def main():
             v = np.array(g["velocity"])[sel]
             piece = largest_piece(x, spacing)
             if len(piece) < 2:
-                rows.append(dict(time_us=float(g.attrs["time_us"]), particles=int(len(piece)), length_cm=0.0, speed_km_s=0.0))
+                rows.append(dict(time_us=float(g.attrs["time_us"]), particles=int(len(piece)), length_cm=0.0,
+                                 length_by_mass_cm=0.0, speed_km_s=0.0))
                 continue
             ext, axis = extent(x[piece])
             u = v[piece].mean(axis=0)
             rows.append(dict(time_us=float(g.attrs["time_us"]), particles=int(len(piece)),
-                             length_cm=opt.length * ext / extent0, speed_km_s=float(np.linalg.norm(u)),
+                             length_cm=opt.length * ext / extent0,
+                             length_by_mass_cm=opt.length * len(piece) / int(rod0.sum()), speed_km_s=float(np.linalg.norm(u)),
                              velocity_km_s=[float(c) for c in u], axis=[float(c) for c in axis]))
     print(f"rod body {opt.body}: spacing {spacing:.4g} cm, {rod0.sum()} particles, extent at t = 0 {extent0:.4g} cm "
           f"(nominal {opt.length} cm)")
-    print(f"{'t (us)':>8} {'particles':>9} {'length (cm)':>11} {'speed (km/s)':>12}")
+    print(f"{'t (us)':>8} {'particles':>9} {'length (cm)':>11} {'by mass (cm)':>12} {'speed (km/s)':>12}")
     for r in rows:
-        print(f"{r['time_us']:8.2f} {r['particles']:9d} {r['length_cm']:11.3f} {r['speed_km_s']:12.3f}")
+        print(f"{r['time_us']:8.2f} {r['particles']:9d} {r['length_cm']:11.3f} {r['length_by_mass_cm']:12.3f} {r['speed_km_s']:12.3f}")
     if opt.json:
         with open(opt.json, "w") as f:
             json.dump(rows, f, indent=1)
