@@ -192,6 +192,7 @@ bool RestoreDecomposition(AppCtx* ctx);  // the saved cells' owners, if saved on
 std::vector<std::string> HistoryColumns();                             // of history.csv, in RecordHistory's order
 PetscErrorCode RecordHistory(AppCtx* ctx, double time, long step, double dt);
 double EnergyScale(const AppCtx* ctx);  // the initial kinetic energy, or |initial total| at rest
+const char* EnergyScaleName(const AppCtx* ctx);  // "kinetic energy" or "total energy", as EnergyScale
 double EnergyError(const AppCtx* ctx);  // total + removed - initial, at the last history line
 PetscErrorCode ReportProgress(AppCtx* ctx, double time, long step, bool force);
 PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step);

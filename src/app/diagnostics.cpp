@@ -186,6 +186,8 @@ double EnergyScale(const AppCtx* ctx) {
   return ctx->initial.kinetic > 0 ? ctx->initial.kinetic : std::abs(ctx->initial.total());
 }
 
+const char* EnergyScaleName(const AppCtx* ctx) { return ctx->initial.kinetic > 0 ? "kinetic energy" : "total energy"; }
+
 double EnergyError(const AppCtx* ctx) { return ctx->last_total + ctx->removed_energy - ctx->initial.total(); }
 
 PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step) {
@@ -235,7 +237,7 @@ PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step) {
                      {{"ts_type", scheme}, {"output_dir", ctx->config.output_dir}});
   PetscCall(PetscPrintf(ctx->comm, "kessler: done: t = %g us, %ld steps, wall %.2f s, energy error %.3e of the initial %s\n",
                         time, step, wall, scale > 0 ? final_error / scale : 0.0,
-                        ctx->initial.kinetic > 0 ? "kinetic energy" : "total energy"));
+                        EnergyScaleName(ctx)));
   PetscFunctionReturn(0);
 }
 

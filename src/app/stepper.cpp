@@ -172,8 +172,8 @@ PetscErrorCode PostStep(TS ts) {
       std::string scheme;
       PetscCall(TimeStepperName(ts, &scheme));
       std::ostringstream s;
-      s << "energy error at t = " << t << " us (step " << step << "): " << error / scale << " of the "
-        << (ctx->initial.kinetic > 0 ? "initial kinetic" : "initial total") << " energy, beyond -kessler_energy_error_limit "
+      s << "energy error at t = " << t << " us (step " << step << "): " << error / scale << " of the initial "
+        << EnergyScaleName(ctx) << ", beyond -kessler_energy_error_limit "
         << limit << "; the step (";
       if (ctx->config.dt_fixed > 0) s << "-kessler_dt_fixed " << ctx->config.dt_fixed << " us";
       else s << "dt " << dt << " us, -kessler_cfl " << ctx->config.cfl;
