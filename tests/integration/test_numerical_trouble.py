@@ -14,10 +14,11 @@ cases = {
     "blow_up": (["-kessler_dt_fixed", "0.01", "-kessler_energy_error_limit", "0"], r"numerical trouble at t = [0-9.e-]+ us \(step \d+\): .+ at particle id \d+ \(body '(left|right)'\)"),
     # A floor on the step above the stable step: dt collapse.
     "dt_collapse": (["-kessler_dt_min", "1"], r"dt collapse at t = [0-9.e-]+ us \(step \d+\): stable step .* below -kessler_dt_min .* limited by particle id \d+ \(body '(left|right)'\)"),
-    # rk 2a at five times its step on bonded elements: the stretch oscillation grows and the
-    # energy error passes the limit (0.1 of the initial kinetic energy) before anything else.
+    # The blow-up's step with the energy-error stop on: it comes first, naming the fixed step.
     "energy_growth_fixed_step": (["-kessler_dt_fixed", "0.01"],
                                  r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(-kessler_dt_fixed 0.01 us\) is unstable for rk 2a"),
+    # rk 2a at five times its step on bonded elements: the stretch oscillation grows and the
+    # energy error passes the limit (0.1 of the initial kinetic energy) before anything else.
     "energy_growth": (["-left_strength", "-right_strength", "-kessler_cfl", "1.5"],
                       r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(dt [0-9.e-]+ us, -kessler_cfl 1.5\) is unstable for rk 2a"),
 }

@@ -33,9 +33,8 @@ TEST(NeighbourList, ListsExactlyThePairsWithinReachInLexicographicOrder) {
   const double skin = 0.01;
   const Cloud c = random_cloud(n_total, 7);
   std::vector<std::array<int, 2>> real, ghost;
-  for (std::size_t i = 0; i < n_total; ++i)
+  for (std::size_t i = 0; i < n_real; ++i)  // a pair of two ghosts is never listed
     for (std::size_t j = i + 1; j < n_total; ++j) {
-      if (i >= n_real) continue;  // two ghosts
       double r2 = 0;
       for (int d = 0; d < 3; ++d) r2 += (c.xyz[3 * i + d] - c.xyz[3 * j + d]) * (c.xyz[3 * i + d] - c.xyz[3 * j + d]);
       const double cut = c.reach[i] + c.reach[j] + skin;
