@@ -115,6 +115,9 @@ struct ElementReference {
   // Nonzero when A is this multiple of the identity at every point (an axis-aligned cube): the
   // kernel then scales instead of multiplying by A, with the same result.
   double cubic_scale = 0;
+  // sum_j |dV_j/dx_8|^2 / V0_j: the stiffness of the sub-element volumes on the body centre
+  // (4 a for a cube of edge a), the one the stable step counts.
+  double centre_volume_stiffness = 0;
 };
 
 // Throws std::invalid_argument when the reference is degenerate or inverted: a non-positive
@@ -163,6 +166,12 @@ ElementResult element_response(const ElementReference& ref, const std::array<Eig
 // F at one point of ElementReference (0..7 Gauss, ElementReference::centroid_point).
 Eigen::Matrix3d element_deformation_gradient(const ElementReference& ref,
                                              const std::array<Eigen::Vector3d, 9>& x, int point);
+
+// The stiffness of the sub-element volumes on the body centre at the current corners, over the
+// reference's (ElementReference::centre_volume_stiffness): 1 for a rigid motion, s^4 for a
+// uniform scaling by s. |dV_j/dx_8| is a third of the face's vector area, so faces stretched by
+// distortion stiffen the volumetric term beyond the stable step's reference estimate.
+double volume_stiffening(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x);
 
 // Reference positions of the element on lattice cell with body centre `centre` and edge a:
 // corner a at centre + a (di - 1/2, dj - 1/2, dk - 1/2), body centre at `centre`.

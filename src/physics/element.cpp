@@ -278,15 +278,25 @@ ElementReference make_element_reference(const std::array<Eigen::Vector3d, 9>& X)
     }
   ref.cubic_scale = cubic ? scale : 0.0;
   for (int j = 0; j < 6; ++j) {
-    ref.sub_volume[j] = sub_element_volume(v, j).V;
+    const SubVolume sv = sub_element_volume(v, j);
+    ref.sub_volume[j] = sv.V;
     if (!(ref.sub_volume[j] > 0)) {
       std::ostringstream msg;
       msg << "element reference is degenerate or inverted: sub-element " << j << " volume "
           << ref.sub_volume[j];
       throw std::invalid_argument(msg.str());
     }
+    ref.centre_volume_stiffness += sv.n.squaredNorm() / (36.0 * sv.V);  // dV_j/dx_8 = -n_j / 6
   }
   return ref;
+}
+
+double volume_stiffening(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x) {
+  double v[8][3];
+  relative_corners(x, v);
+  double stiffness = 0;
+  for (int j = 0; j < 6; ++j) stiffness += sub_element_volume(v, j).n.squaredNorm() / (36.0 * ref.sub_volume[j]);
+  return stiffness / ref.centre_volume_stiffness;
 }
 
 Eigen::Matrix3d element_deformation_gradient(const ElementReference& ref,

@@ -6,6 +6,12 @@
 #include "kessler/hydro_model.hpp"
 
 namespace kessler {
+namespace {
+// How much stiffer than the reference (ElementReference::centre_volume_stiffness) an eroded
+// element's compressive term may grow while it waits to release: twice the frequency the stable
+// step is built for (a cube stretched 2.35x along one axis, or crushed to 0.30 with its volume kept).
+constexpr double limbo_stiffening_limit = 4.0;
+}  // namespace
 
 ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, double dt) {
   ElementUpdate out;
@@ -72,21 +78,32 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       // eroded), only the contacts between its corners and its body centre are still off. It
       // lets them go once its stored energy covers their contact energy; the difference is
       // released.
-      double contact = 0;
-      if (settings_.bonded)
-        for (int a = 0; a < 8; ++a)
-          if (!lattice_pair(view, in.nodes[a], in.nodes[8], 0) && !grace_pair(view, in.nodes[a], in.nodes[8], 0))
-            contact += weighted_contact_energy(view, in.nodes[a], in.nodes[8], true);  // else still held
+      // Cleared while it counts, so that a pair its corner's own element (in limbo too) still
+      // binds does not count.
+      if (settings_.bonded) limbo_[e] = 0;
+      opened_pairs.clear();
+      double contact = settings_.bonded ? released_contact_energy(view, in.nodes, &opened_pairs) : 0.0;
       const double weight = mirrors_.multiplicity(0);  // the element and its mirror images
       if (weight * W0 < contact) {
-        remember_response(e, in, before);
-        continue;
+        // Its one-sided compressive term stiffens with the area of its faces. Once distortion has
+        // made it much stiffer than the stable step counts, waiting on lets the body centre strike
+        // a spring the step does not resolve (each strike adding energy): such an element lets go
+        // at once, and its pairs in contact stay out of contact until they separate (grace).
+        if (volume_stiffening(element_reference(view.h0[e]), in.x) <= limbo_stiffening_limit) {
+          limbo_[e] = 1;
+          remember_response(e, in, before);
+          continue;
+        }
+        for (const PairKey& key : opened_pairs) grace_.insert(key);
+        if (collective_ && view.is_owned(e))
+          for (const PairKey& key : opened_pairs) grace_changes_.opened.push_back({key.lo, key.hi, key.crossed});
+        tally.graced += opened_pairs.size();
+        contact = 0;
       }
       const double released = W0 - contact / weight;
       release_to_particles(released);
       tally.damage_energy += weight * released;
       s[state::bond] = 0;
-      if (settings_.bonded) limbo_[e] = 0;
       tally.released++;
       bonds_changed_ = true;
       continue;
@@ -247,6 +264,24 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
                                                received[k] / m);
   }
   return out;
+}
+
+double HydroModel::released_contact_energy(const ParticleView& view, const std::array<int, 9>& nodes,
+                                           std::vector<PairKey>* opened) const {
+  const int b = nodes[8];
+  double energy = 0;
+  for (int t = pairs_start_[b]; t < pairs_start_[b + 1]; ++t) {
+    const ListedPair q = listed_pair(static_cast<std::size_t>(pairs_of_[t]));
+    const int other = q.i == b ? q.partner : q.i;
+    if (std::find(nodes.begin(), nodes.begin() + 8, other) == nodes.begin() + 8) continue;  // not a corner
+    if (lattice_pair(view, q.i, q.partner, q.crossed) || limbo_pair(view, q.i, q.partner) ||
+        grace_pair(view, q.i, q.partner, q.crossed))
+      continue;  // stays bound
+    const double w = weighted_contact_energy(view, q);
+    if (opened && w > 0) opened->push_back(pair_key(view, q.i, q.partner, q.crossed));
+    energy += w;
+  }
+  return energy;
 }
 
 // Contact energy of listed pair (i, j) as balance() counts it: a real pair by the mean

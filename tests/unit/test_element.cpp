@@ -430,6 +430,51 @@ TEST(Element, TensionActsOnlyWhenTheSubElementOpensMoreThanItsParticles) {
   EXPECT_EQ(r.volumetric_energy, 0);
 }
 
+// volume_stiffening is the Hessian trace of the volumetric energy in the body centre (exact:
+// each sub-element volume is linear in it) over the reference's, whose value the stable step
+// uses (4 a K).
+TEST(Element, VolumeStiffeningIsTheBodyCentreHessianOfTheVolumetricTerm) {
+  const Nodes X = cube_element_positions(Eigen::Vector3d(0, 0, 0), edge);
+  const ElementReference ref = make_element_reference(X);
+  EXPECT_NEAR(ref.centre_volume_stiffness, 4 * edge, 1e-14);
+  const double K = 0.76;
+  auto hessian_trace = [&](const Nodes& x) {
+    auto energy = [&](const Nodes& y) {
+      // Both sides of the two-sided law at K, no shear: the volumetric energy alone.
+      return element_response(ref, y, filled(1.0), filled(1e-3), ElementInternal(), 0.0, K, Quadrature::full,
+                              VolumeLaw::two_sided)
+          .volumetric_energy;
+    };
+    const double h = 1e-3 * edge;
+    double trace = 0;
+    for (int d = 0; d < 3; ++d) {
+      Nodes plus = x, minus = x;
+      plus[8][d] += h;
+      minus[8][d] -= h;
+      trace += (energy(plus) - 2 * energy(x) + energy(minus)) / (h * h);
+    }
+    return trace;
+  };
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> jitter(-0.3 * edge, 0.3 * edge);
+  Nodes distorted = map(X, Eigen::Vector3d(2.0, 0.7, 1.3).asDiagonal(), Eigen::Vector3d(0.1, 0, 0));
+  for (auto& p : distorted)
+    for (int d = 0; d < 3; ++d) p[d] += jitter(gen);
+  for (const Nodes& x : {X, distorted}) {
+    const double expected = hessian_trace(x) / (K * ref.centre_volume_stiffness);
+    EXPECT_NEAR(volume_stiffening(ref, x), expected, 1e-6 * expected);
+  }
+  EXPECT_GT(volume_stiffening(ref, distorted), 2.0);  // the stretched faces count, not the volume
+  // A rigid motion changes nothing; a uniform scaling by s gives s^4; a stretch by 2.35 along one
+  // axis gives 4 (two faces keep their area, four grow by 2.35).
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  EXPECT_NEAR(volume_stiffening(ref, map(X, R, Eigen::Vector3d(1, -2, 3))), 1.0, 1e-12);
+  EXPECT_NEAR(volume_stiffening(ref, map(X, 1.5 * Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero())),
+              std::pow(1.5, 4), 1e-12);
+  EXPECT_NEAR(volume_stiffening(ref, map(X, Eigen::Vector3d(2.345207879911715, 1, 1).asDiagonal(), Eigen::Vector3d::Zero())),
+              4.0, 1e-9);
+}
+
 TEST(Element, SmallStrainEnergyIsTheLinearShearEnergy) {
   const Nodes X = cube_element_positions(Eigen::Vector3d(0, 0, 0), edge);
   const ElementReference ref = make_element_reference(X);

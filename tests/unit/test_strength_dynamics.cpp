@@ -211,23 +211,37 @@ HydroModel weak_aluminium_model(double failure_plastic_strain, MirrorImages mirr
   return HydroModel(std::move(mm), settings, std::move(mirrors));
 }
 
+// The strength block with its positions scaled by `squeeze` along x.
+ParticleSet squeezed_block(HydroModel& model, double squeeze) {
+  ParticleSet set = build_particles({strength_block()}, model, nullptr);
+  for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= squeeze;
+  return set;
+}
+
+// `steps` element updates at fixed positions; the counts summed.
+ElementUpdate hold(HydroModel& model, ParticleSet& set, int steps) {
+  ElementUpdate sum;
+  const ParticleView view = set.view();
+  for (int step = 0; step < steps; ++step) {
+    const ElementUpdate u = model.update_elements(view, set.state.data(), 1e-4);
+    sum.eroded += u.eroded;
+    sum.graced += u.graced;
+    sum.released += u.released;
+  }
+  return sum;
+}
+
 // Erosion of a compressed lattice: its second neighbours are within contact reach, so the
 // contacts erosion opens hold more energy than the damage releases. Erosion completes all the
 // same, those pairs stay out of contact (grace) and no energy appears; once the particles have
 // separated their grace ends.
 TEST(StrengthDynamics, ErosionThatCannotPayKeepsOpenedPairsOutOfContactUntilTheySeparate) {
   HydroModel model = weak_aluminium_model(0.0, MirrorImages());
-  const BodySpec block = strength_block();
-  ParticleSet set = build_particles({block}, model, nullptr);
-  for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= 0.75;  // second neighbours at 0.75 a
+  ParticleSet set = squeezed_block(model, 0.75);  // second neighbours at 0.75 a
   const ParticleView view = set.view();
   const EnergyBalance b0 = model.balance(view, set.state.data());
-  std::size_t eroded = 0, graced = 0;
-  for (int step = 0; step < 11; ++step) {
-    const ElementUpdate u = model.update_elements(view, set.state.data(), 1e-4);
-    eroded += u.eroded;
-    graced += u.graced;
-  }
+  const ElementUpdate held = hold(model, set, 11);
+  const std::size_t eroded = held.eroded, graced = held.graced;
   const EnergyBalance b1 = model.balance(view, set.state.data());
   std::printf("eroded %zu of %zu elements, %zu pairs in grace, contact energy %.3e -> %.3e\n", eroded, b0.elements,
               graced, b0.contact, b1.contact);
@@ -239,6 +253,78 @@ TEST(StrengthDynamics, ErosionThatCannotPayKeepsOpenedPairsOutOfContactUntilThey
   for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= 2.0 / 0.75;
   model.update_elements(view, set.state.data(), 1e-4);
   EXPECT_EQ(model.grace_count(), 0u);
+}
+
+// An eroded element waits to release its particles until its stored energy covers the contact
+// energy of its corner-centre pairs, images across a symmetry plane included; then no energy
+// appears. A half model of the compressed, eroding block of the test above, held for 40 steps.
+TEST(StrengthDynamics, ReleaseOfErodedElementsAtASymmetryPlaneKeepsEnergy) {
+  for (double squeeze : {0.75, 0.85}) {
+    SCOPED_TRACE("squeezed to " + std::to_string(squeeze));
+    HydroModel model = weak_aluminium_model(0.0, MirrorImages({{0, 0.0, 1}}));
+    ParticleSet set = squeezed_block(model, squeeze);
+    const ParticleView view = set.view();
+    const EnergyBalance b0 = model.balance(view, set.state.data());
+    const ElementUpdate held = hold(model, set, 40);
+    const std::size_t eroded = held.eroded, released = held.released;
+    const EnergyBalance b1 = model.balance(view, set.state.data());
+    std::printf("squeezed %.2f: %zu of %zu elements eroded, %zu released, contact %.3e -> %.3e\n", squeeze, eroded,
+                b0.elements, released, b0.contact, b1.contact);
+    EXPECT_EQ(eroded, b0.elements);
+    EXPECT_GT(released, 0u);
+    EXPECT_NEAR(b1.total(), b0.total(), 1e-12 * b0.total());
+  }
+}
+
+// A fully damaged element in tension stores nothing, so a corner that overlaps its body centre
+// keeps it waiting. Stretched so far that its compressive term would be far stiffer than the
+// stable step counts (volume_stiffening > 4), it releases at once instead, the overlapping pair
+// out of contact (grace), and no energy appears. Mildly expanded, it waits.
+TEST(StrengthDynamics, AStretchedErodedElementReleasesAtOnceWithItsOverlapInGrace) {
+  for (double scale : {1.1, 3.0}) {
+    SCOPED_TRACE("expanded by " + std::to_string(scale));
+    HydroModel model = weak_aluminium_model(0.5, MirrorImages());
+    const BodySpec block = strength_block();
+    ParticleSet set = build_particles({block}, model, nullptr);
+    std::vector<int> local;
+    for (std::size_t i = 0; i < set.size(); ++i) {
+      if (set.id[i] >= static_cast<int>(local.size())) local.resize(set.id[i] + 1, -1);
+      local[set.id[i]] = static_cast<int>(i);
+    }
+    std::size_t e = set.size();  // the element nearest the block's centre
+    double nearest = HUGE_VAL;
+    for (std::size_t i = 0; i < set.size(); ++i) {
+      double* s = set.state.data() + i * state::block;
+      for (int d = 0; d < 3; ++d) s[state::c + d] *= scale;
+      if (!(set.flags[i] & flag::has_element)) continue;
+      s[state::deviatoric_damage] = s[state::normal_damage] = 1;  // eroded, waiting to release
+      const double r = Eigen::Vector3d(s[0], s[1], s[2]).norm();
+      if (r < nearest) nearest = r, e = i;
+    }
+    ASSERT_LT(e, set.size());
+    // Its corner 0 moved to 0.8 of the reference nearest-neighbour distance from it: in contact.
+    const int k = local[set.corners[8 * e]];
+    double* xb = set.state.data() + e * state::block;
+    double* xk = set.state.data() + static_cast<std::size_t>(k) * state::block;
+    const Eigen::Vector3d towards = (Eigen::Vector3d(xk[0], xk[1], xk[2]) - Eigen::Vector3d(xb[0], xb[1], xb[2])).normalized();
+    for (int d = 0; d < 3; ++d) xk[d] = xb[d] + 0.8 * std::sqrt(3.0) / 2 * block.geometry.spacing * towards[d];
+    const ParticleView view = set.view();
+    const EnergyBalance b0 = model.balance(view, set.state.data());
+    ASSERT_GT(b0.elements, 0u);
+    const ElementUpdate u = model.update_elements(view, set.state.data(), 1e-4);
+    const EnergyBalance b1 = model.balance(view, set.state.data());
+    std::printf("expanded %.1f: %zu of %zu eroded elements released, %zu pairs in grace, contact %.3e -> %.3e\n", scale,
+                u.released, b0.elements, model.grace_count(), b0.contact, b1.contact);
+    if (scale > 2) {
+      EXPECT_EQ(u.released, b0.elements);
+      EXPECT_GT(model.grace_count(), 0u);
+    } else {
+      EXPECT_LT(u.released, b0.elements);  // of the two elements that bind the pair (this and its corner's own) the later waits
+      EXPECT_EQ(model.grace_count(), 0u);
+      EXPECT_EQ(xb[state::bond], 1);
+    }
+    EXPECT_NEAR(b1.total(), b0.total(), 1e-12 * b0.total());
+  }
 }
 
 // On many ranks a rank updates the elements that can reach the particles it owns and leaves the
