@@ -257,8 +257,8 @@ class HydroModel {
   double unbound_contact_energy(const ParticleView& view, const std::array<int, 9>& nodes, const std::vector<char>& freed,
                                 bool keep_element_pairs, std::vector<PairKey>* opened = nullptr) const;
   // Weighted contact energy of the listed pairs between body centre nodes[8] and its corners
-  // (images included) that nothing binds once its element no longer does (limbo_ cleared): what
-  // appears when an eroded element releases its particles. opened as above.
+  // (images through the planes included) that neither the lattice nor grace binds: what appears
+  // when an eroded element releases its particles. opened as above.
   double released_contact_energy(const ParticleView& view, const std::array<int, 9>& nodes,
                                  std::vector<PairKey>* opened) const;
   // The inputs of one element's response, gathered from the state.

@@ -78,9 +78,6 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       // eroded), only the contacts between its corners and its body centre are still off. It
       // lets them go once its stored energy covers their contact energy; the difference is
       // released.
-      // Cleared while it counts, so that a pair its corner's own element (in limbo too) still
-      // binds does not count.
-      if (settings_.bonded) limbo_[e] = 0;
       opened_pairs.clear();
       double contact = settings_.bonded ? released_contact_energy(view, in.nodes, &opened_pairs) : 0.0;
       const double weight = mirrors_.multiplicity(0);  // the element and its mirror images
@@ -90,7 +87,6 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
         // a spring the step does not resolve (each strike adding energy): such an element lets go
         // at once, and its pairs in contact stay out of contact until they separate (grace).
         if (volume_stiffening(element_reference(view.h0[e]), in.x) <= limbo_stiffening_limit) {
-          limbo_[e] = 1;
           remember_response(e, in, before);
           continue;
         }
@@ -104,6 +100,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       release_to_particles(released);
       tally.damage_energy += weight * released;
       s[state::bond] = 0;
+      if (settings_.bonded) limbo_[e] = 0;
       tally.released++;
       bonds_changed_ = true;
       continue;
@@ -274,9 +271,8 @@ double HydroModel::released_contact_energy(const ParticleView& view, const std::
     const ListedPair q = listed_pair(static_cast<std::size_t>(pairs_of_[t]));
     const int other = q.i == b ? q.partner : q.i;
     if (std::find(nodes.begin(), nodes.begin() + 8, other) == nodes.begin() + 8) continue;  // not a corner
-    if (lattice_pair(view, q.i, q.partner, q.crossed) || limbo_pair(view, q.i, q.partner) ||
-        grace_pair(view, q.i, q.partner, q.crossed))
-      continue;  // stays bound
+    if (lattice_pair(view, q.i, q.partner, q.crossed) || grace_pair(view, q.i, q.partner, q.crossed))
+      continue;  // stays bound (only this element binds a corner to its body centre)
     const double w = weighted_contact_energy(view, q);
     if (opened && w > 0) opened->push_back(pair_key(view, q.i, q.partner, q.crossed));
     energy += w;

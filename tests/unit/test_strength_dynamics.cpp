@@ -319,7 +319,7 @@ TEST(StrengthDynamics, AStretchedErodedElementReleasesAtOnceWithItsOverlapInGrac
       EXPECT_EQ(u.released, b0.elements);
       EXPECT_GT(model.grace_count(), 0u);
     } else {
-      EXPECT_LT(u.released, b0.elements);  // of the two elements that bind the pair (this and its corner's own) the later waits
+      EXPECT_EQ(u.released, b0.elements - 1);  // the others have nothing in contact
       EXPECT_EQ(model.grace_count(), 0u);
       EXPECT_EQ(xb[state::bond], 1);
     }
