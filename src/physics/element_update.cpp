@@ -41,6 +41,14 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       received[k] += mirrors_.images_sharing(view.flags[k]) * released * in.mass[a] / msum;
     }
   };
+  // Pairs whose contact energy cannot be paid for stay out of contact until their particles
+  // separate (grace); the body centre's owner tells the other ranks.
+  auto keep_out_of_contact = [&](const std::vector<PairKey>& pairs, bool owned, ElementUpdate& tally) {
+    for (const PairKey& key : pairs) grace_.insert(key);
+    if (collective_ && owned)
+      for (const PairKey& key : pairs) grace_changes_.opened.push_back({key.lo, key.hi, key.crossed});
+    tally.graced += pairs.size();
+  };
   // On many ranks, the elements whose update can reach an owned particle: those with an owned
   // node (their energy goes to it) and those that share a node with one (an erosion changes what
   // a neighbour's erosion opens). The halo holds these whole; the others are their owners' work.
@@ -90,10 +98,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
           remember_response(e, in, before);
           continue;
         }
-        for (const PairKey& key : opened_pairs) grace_.insert(key);
-        if (collective_ && view.is_owned(e))
-          for (const PairKey& key : opened_pairs) grace_changes_.opened.push_back({key.lo, key.hi, key.crossed});
-        tally.graced += opened_pairs.size();
+        keep_out_of_contact(opened_pairs, owned, tally);
         contact = 0;
       }
       const double released = W0 - contact / weight;
@@ -207,10 +212,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       // It cannot pay: it erodes all the same, and the pairs it opens stay out of contact until
       // their particles separate, so no contact energy appears. (Waiting for a step that can pay
       // left elements crushed at d = 0.9 inside the lattice, with the lattice's contact off.)
-      for (const PairKey& key : opened_pairs) grace_.insert(key);
-      if (collective_ && owned)
-        for (const PairKey& key : opened_pairs) grace_changes_.opened.push_back({key.lo, key.hi, key.crossed});
-      tally.graced += opened_pairs.size();
+      keep_out_of_contact(opened_pairs, owned, tally);
       opened = 0;
     }
     remember_response(e, after, r1);  // after.internal is the final next

@@ -14,15 +14,20 @@
 namespace kessler {
 namespace {
 
+// Local index of each particle id (-1 for ids not in the set).
+std::vector<int> local_of_id(const ParticleSet& set) {
+  int max_id = 0;
+  for (std::size_t i = 0; i < set.size(); ++i) max_id = std::max(max_id, set.id[i]);
+  std::vector<int> local(max_id + 1, -1);
+  for (std::size_t i = 0; i < set.size(); ++i) local[set.id[i]] = static_cast<int>(i);
+  return local;
+}
+
 // Hourglass amplitude of the elements: corner displacements projected on the four hourglass
 // base vectors xi eta, eta zeta, zeta xi, xi eta zeta (orthogonal to every linear field on
 // the reference cube), summed in square over elements and components.
 double hourglass_measure(const ParticleSet& set, const ParticleSet& reference) {
-  std::vector<int> local(set.size() + 1, -1);
-  int max_id = 0;
-  for (std::size_t i = 0; i < set.size(); ++i) max_id = std::max(max_id, set.id[i]);
-  local.assign(max_id + 1, -1);
-  for (std::size_t i = 0; i < set.size(); ++i) local[set.id[i]] = static_cast<int>(i);
+  const std::vector<int> local = local_of_id(set);
   double sum = 0;
   for (std::size_t e = 0; e < set.size(); ++e) {
     if (!(set.flags[e] & flag::has_element)) continue;
@@ -286,11 +291,7 @@ TEST(StrengthDynamics, AStretchedErodedElementReleasesAtOnceWithItsOverlapInGrac
     HydroModel model = weak_aluminium_model(0.5, MirrorImages());
     const BodySpec block = strength_block();
     ParticleSet set = build_particles({block}, model, nullptr);
-    std::vector<int> local;
-    for (std::size_t i = 0; i < set.size(); ++i) {
-      if (set.id[i] >= static_cast<int>(local.size())) local.resize(set.id[i] + 1, -1);
-      local[set.id[i]] = static_cast<int>(i);
-    }
+    const std::vector<int> local = local_of_id(set);
     std::size_t e = set.size();  // the element nearest the block's centre
     double nearest = HUGE_VAL;
     for (std::size_t i = 0; i < set.size(); ++i) {
