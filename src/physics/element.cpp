@@ -34,7 +34,9 @@ inline double corner_sign(int a, int c) { return ((a >> c) & 1) ? 1.0 : -1.0; }
 // c[m] = sum_a H(m, a) v[a], H(m, a) = prod_{bits i of m} s_i(a): the modal coefficients (times
 // 8) of the trilinear field with corner values v. In place.
 inline void to_modes(double c[8][3]) {
+#pragma GCC unroll 3
   for (int bit = 1; bit < 8; bit <<= 1)
+#pragma GCC unroll 8
     for (int a = 0; a < 8; ++a)
       if (!(a & bit))
         for (int i = 0; i < 3; ++i) {
@@ -45,7 +47,9 @@ inline void to_modes(double c[8][3]) {
 }
 // Transpose of to_modes: gradient in the modes -> gradient in the corner values. In place.
 inline void from_modes(double c[8][3]) {
+#pragma GCC unroll 3
   for (int bit = 1; bit < 8; bit <<= 1)
+#pragma GCC unroll 8
     for (int a = 0; a < 8; ++a)
       if (!(a & bit))
         for (int i = 0; i < 3; ++i) {

@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <stdexcept>
+#include <type_traits>
 
 namespace kessler {
 namespace {
@@ -474,17 +475,25 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   phase.reset();
   phase.emplace(observer_, Phase::element_forces);
   const double radius_per_edge = reference_radius(1.0);
-  for_each_element(view, X, [&](const ElementInputs& in, const ElementForces& r) {
+  // Elements with a node on a symmetry plane take the image factors and constrained axes;
+  // the rest (almost all) take the same sums with factors 1 known at compile time.
+  auto scatter = [&](const ElementInputs& in, const ElementForces& r, auto on_plane) {
+    constexpr bool mirrored = decltype(on_plane)::value;
     const std::array<int, 9>& nodes = in.nodes;
-    bool fixed[9][3];
-    double images[9];
+    bool fixed[9][3] = {};
+    double images[9] = {1, 1, 1, 1, 1, 1, 1, 1, 1};
     for (int a = 0; a < 9; ++a) {
       const int k = nodes[a];
-      mirrors_.constrained_axes(view.flags[k], fixed[a]);
-      images[a] = mirrors_.images_sharing(view.flags[k]);
       ParticleSums& sk = sums_[k];
-      for (int d = 0; d < 3; ++d) sk.force[d] += fixed[a][d] ? 0.0 : images[a] * r.centre_force[a][d];
-      sk.stretch_force += images[a] * r.stretch_force[a];
+      if constexpr (mirrored) {
+        mirrors_.constrained_axes(view.flags[k], fixed[a]);
+        images[a] = mirrors_.images_sharing(view.flags[k]);
+        for (int d = 0; d < 3; ++d) sk.force[d] += fixed[a][d] ? 0.0 : images[a] * r.centre_force[a][d];
+        sk.stretch_force += images[a] * r.stretch_force[a];
+      } else {
+        for (int d = 0; d < 3; ++d) sk.force[d] += r.centre_force[a][d];
+        sk.stretch_force += r.stretch_force[a];
+      }
       sk.in_element = 1;
     }
     // Stiffness of the volumetric term for the stable step, from the reference element of edge
@@ -506,11 +515,16 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     // viscosity's counterpart for the relative motion the contacts do not damp. A corner on a
     // plane has this pair in the element's images too, like the elastic forces above.
     // Centres from the gathered inputs, velocities p/m from the state rows the gather brought
-    // into cache (the same numbers as xyz_ and vel_).
+    // into cache (the same numbers as xyz_ and vel_). The body centre's sums are carried in
+    // registers over its 8 corners (a corner is never the body centre), added in the same order.
     const int b = nodes[8];
     const double* pb = X + static_cast<std::size_t>(b) * state::block + state::p;
     const double mb = in.mass[8];
     const Eigen::Vector3d vb(pb[0] / mb, pb[1] / mb, pb[2] / mb);
+    const double rho_cs_A_b = side_[b].rho_cs_A;
+    ParticleSums& sb = sums_[b];
+    double force_b[3] = {sb.force[0], sb.force[1], sb.force[2]};
+    double dissipation_b = sb.dissipation;
     for (int a = 0; a < 8; ++a) {
       const int k = nodes[a];
       Eigen::Vector3d e = in.x[a] - in.x[8];
@@ -521,15 +535,31 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
       const double mk = in.mass[a];
       Eigen::Vector3d w(pk[0] / mk - vb[0], pk[1] / mk - vb[1], pk[2] / mk - vb[2]);
       w -= w.dot(e) * e;
-      const double nu = settings_.tangential_viscosity * 0.5 * (side_[k].rho_cs_A + side_[b].rho_cs_A);
+      const double nu = settings_.tangential_viscosity * 0.5 * (side_[k].rho_cs_A + rho_cs_A_b);
+      ParticleSums& sk = sums_[k];
       for (int d = 0; d < 3; ++d) {
-        if (!fixed[a][d]) sums_[k].force[d] -= images[a] * nu * w[d];
-        sums_[b].force[d] += nu * w[d];
+        if constexpr (mirrored) {
+          if (!fixed[a][d]) sk.force[d] -= images[a] * nu * w[d];
+        } else {
+          sk.force[d] -= nu * w[d];
+        }
+        force_b[d] += nu * w[d];
       }
       const double dissipation = nu * w.squaredNorm();
-      sums_[k].dissipation += images[a] * 0.5 * dissipation;
-      sums_[b].dissipation += 0.5 * dissipation;
+      sk.dissipation += (mirrored ? images[a] * 0.5 : 0.5) * dissipation;
+      dissipation_b += 0.5 * dissipation;
     }
+    for (int d = 0; d < 3; ++d) sb.force[d] = force_b[d];
+    sb.dissipation = dissipation_b;
+  };
+  for_each_element(view, X, [&](const ElementInputs& in, const ElementForces& r) {
+    bool on_plane = false;
+    if (!mirrors_.empty())
+      for (int a = 0; a < 9; ++a) on_plane = on_plane || (view.flags[in.nodes[a]] & flag::on_plane_mask);
+    if (on_plane)
+      scatter(in, r, std::true_type{});
+    else
+      scatter(in, r, std::false_type{});
   });
   phase.reset();
 
