@@ -475,8 +475,8 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   phase.reset();
   phase.emplace(observer_, Phase::element_forces);
   const double radius_per_edge = reference_radius(1.0);
-  // Elements with a node on a symmetry plane take the image factors and constrained axes;
-  // the rest (almost all) take the same sums with factors 1 known at compile time.
+  // Elements with a node on a symmetry plane take the image factors and constrained axes; for
+  // the rest (almost all) they are 1 and none, known at compile time, so the same sums fold.
   auto scatter = [&](const ElementInputs& in, const ElementForces& r, auto on_plane) {
     constexpr bool mirrored = decltype(on_plane)::value;
     const std::array<int, 9>& nodes = in.nodes;
@@ -488,12 +488,9 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
       if constexpr (mirrored) {
         mirrors_.constrained_axes(view.flags[k], fixed[a]);
         images[a] = mirrors_.images_sharing(view.flags[k]);
-        for (int d = 0; d < 3; ++d) sk.force[d] += fixed[a][d] ? 0.0 : images[a] * r.centre_force[a][d];
-        sk.stretch_force += images[a] * r.stretch_force[a];
-      } else {
-        for (int d = 0; d < 3; ++d) sk.force[d] += r.centre_force[a][d];
-        sk.stretch_force += r.stretch_force[a];
       }
+      for (int d = 0; d < 3; ++d) sk.force[d] += fixed[a][d] ? 0.0 : images[a] * r.centre_force[a][d];
+      sk.stretch_force += images[a] * r.stretch_force[a];
       sk.in_element = 1;
     }
     // Stiffness of the volumetric term for the stable step, from the reference element of edge
@@ -538,15 +535,11 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
       const double nu = settings_.tangential_viscosity * 0.5 * (side_[k].rho_cs_A + rho_cs_A_b);
       ParticleSums& sk = sums_[k];
       for (int d = 0; d < 3; ++d) {
-        if constexpr (mirrored) {
-          if (!fixed[a][d]) sk.force[d] -= images[a] * nu * w[d];
-        } else {
-          sk.force[d] -= nu * w[d];
-        }
+        if (!fixed[a][d]) sk.force[d] -= images[a] * nu * w[d];
         force_b[d] += nu * w[d];
       }
       const double dissipation = nu * w.squaredNorm();
-      sk.dissipation += (mirrored ? images[a] * 0.5 : 0.5) * dissipation;
+      sk.dissipation += images[a] * 0.5 * dissipation;
       dissipation_b += 0.5 * dissipation;
     }
     for (int d = 0; d < 3; ++d) sb.force[d] = force_b[d];
