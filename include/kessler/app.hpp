@@ -99,6 +99,17 @@ struct Halo {
   double migrated = 0;
 };
 
+struct StepRecord {
+  double ratio_sum = 0;     // sum over steps of dt / dt_acoustic
+  double ratio_min = std::numeric_limits<double>::infinity();
+  long steps = 0;
+  std::array<long, step_mode_count> limited{};  // steps whose next step each mode set
+  StepMode last = StepMode::acoustic;            // the mode that set the coming step
+  double last_ratio = 0;
+  double mean() const { return steps > 0 ? ratio_sum / steps : 0.0; }
+};
+constexpr double acoustic_step_factor = 0.3;
+
 struct AppCtx {
   MPI_Comm comm = MPI_COMM_WORLD;
   OptionReader options;
@@ -117,7 +128,12 @@ struct AppCtx {
 
   // Step bookkeeping
   double next_dt = 0;          // us, for the coming step
+  double last_dt = 0;          // us, the step last taken
   double stage_min_time = 0;   // min characteristic time over the stage evaluations of the step
+  StepTimes stage_times;       // ... mode by mode
+  // The step against the acoustic crossing dt_acoustic = 0.3 min h/(c_l + |v_rel|) (the 0.3 of
+  // the default -kessler_cfl), over the steps taken; and how often each mode set the step.
+  StepRecord step_record;
   long rhs_evaluations = 0;
   double particle_steps = 0;
   double segment_end = 0;
@@ -141,6 +157,7 @@ struct AppCtx {
   double max_energy_error = 0;
   double last_entropy = 0;
   bool entropy_decreased = false;
+  bool energy_limit_exceeded = false;  // the energy error passed -kessler_energy_error_limit
 
   // Numerical trouble
   bool trouble = false;

@@ -1,7 +1,9 @@
 // The hydrodynamic particle model (method.md §1, §3 contact, §6, §7): right-hand side of
 // Hamilton's equations, stable step and energy balance, on plain arrays. PETSc-free.
 #pragma once
+#include <algorithm>
 #include <array>
+#include <limits>
 #include <memory>
 #include <string>
 #include <unordered_set>
@@ -45,6 +47,28 @@ struct EnergyBalance {
   std::size_t elements = 0;  // intact elements
 };
 
+// What sets the stable step (method.md §7): the acoustic crossing h/(c_l + |v_rel|), the
+// contact penalty on the centres, the stretch's breathing mode, the element volumetric term.
+enum class StepMode { acoustic, contact, breathing, element };
+constexpr int step_mode_count = 4;
+const char* step_mode_name(StepMode mode);
+// Per mode, the smallest characteristic time over the particles (infinity: no particle has it).
+struct StepTimes {
+  std::array<double, step_mode_count> time;
+  StepTimes() { time.fill(std::numeric_limits<double>::infinity()); }
+  double operator[](StepMode m) const { return time[static_cast<int>(m)]; }
+  // The mode of the smallest time.
+  StepMode limiting() const {
+    int k = 0;
+    for (int q = 1; q < step_mode_count; ++q)
+      if (time[q] < time[k]) k = q;
+    return static_cast<StepMode>(k);
+  }
+  void merge(const StepTimes& o) {
+    for (int q = 0; q < step_mode_count; ++q) time[q] = std::min(time[q], o.time[q]);
+  }
+};
+
 // First numerical trouble met in an evaluation.
 struct Trouble {
   bool found = false;
@@ -68,6 +92,9 @@ struct ModelSettings {
   // contact everywhere.
   bool bonded = true;
   double element_bulk_coefficient = 100.0;
+  // Selective mass scaling: the stretch inertia M = scale (3/5) m h0^2. The breathing mode is
+  // sub-grid motion that carries no momentum; more inertia slows it without touching p.
+  double stretch_inertia_scale = 1.0;
   double tangential_viscosity = 0.01;  // coefficient of the corner-centre tangential viscosity (as c0)
   Quadrature quadrature = Quadrature::full;
   double hourglass_fraction = 0.1;  // Quadrature::stabilized: share of the full rule
@@ -139,6 +166,9 @@ class HydroModel {
   // speed), sqrt(m / contact stiffness), sqrt(M / stretch stiffness). dt = cfl * this.
   double characteristic_time() const { return characteristic_time_; }
   std::size_t characteristic_particle() const { return characteristic_particle_; }
+  // The same minimum taken mode by mode over the owned particles (StepMode order): which
+  // oscillation limits the step, and how far below the acoustic crossing it is.
+  const StepTimes& step_times() const { return step_times_; }
 
   EnergyBalance balance(const ParticleView& view, const double* X);
 
@@ -339,6 +369,7 @@ class HydroModel {
   std::size_t cache_hits_ = 0;
   double characteristic_time_ = 0;
   std::size_t characteristic_particle_ = 0;
+  StepTimes step_times_;
   Trouble trouble_;
   PhaseObserver* observer_ = nullptr;
   Collective* collective_ = nullptr;

@@ -165,6 +165,9 @@ PetscErrorCode WriteCheckpoint(AppCtx* ctx, double time, long step) {
                {"entropy_decreased", ctx->entropy_decreased ? 1.0 : 0.0},
                {"particle_steps", ctx->particle_steps},
                {"rhs_evaluations", static_cast<double>(ctx->rhs_evaluations)},
+               {"step_ratio_sum", ctx->step_record.ratio_sum},
+               {"step_ratio_min", ctx->step_record.ratio_min},
+               {"step_ratio_steps", static_cast<double>(ctx->step_record.steps)},
                {"initial_kinetic", b0.kinetic},
                {"initial_internal", b0.internal},
                {"initial_contact", b0.contact},
@@ -176,6 +179,9 @@ PetscErrorCode WriteCheckpoint(AppCtx* ctx, double time, long step) {
                {"initial_pz", b0.momentum[2]},
                {"initial_particles", static_cast<double>(b0.particles)},
                {"initial_elements", static_cast<double>(b0.elements)}};
+  for (int k = 0; k < step_mode_count; ++k)
+    c.numbers.emplace_back(std::string("steps_limited_by_") + step_mode_name(static_cast<StepMode>(k)),
+                           static_cast<double>(ctx->step_record.limited[k]));
   // The decomposition, for a restart on as many ranks.
   const Halo& halo = ctx->halo;
   c.numbers.insert(c.numbers.end(), {{"ranks", static_cast<double>(halo.size)},
@@ -319,6 +325,14 @@ PetscErrorCode ResumeFromRestart(AppCtx* ctx) {
   ctx->entropy_decreased = c.number("entropy_decreased") != 0;
   ctx->particle_steps = c.number("particle_steps");
   ctx->rhs_evaluations = static_cast<long>(c.number("rhs_evaluations"));
+  {
+    StepRecord& sr = ctx->step_record;
+    sr.ratio_sum = c.number("step_ratio_sum");
+    sr.ratio_min = c.number("step_ratio_min");
+    sr.steps = static_cast<long>(c.number("step_ratio_steps"));
+    for (int k = 0; k < step_mode_count; ++k)
+      sr.limited[k] = static_cast<long>(c.number(std::string("steps_limited_by_") + step_mode_name(static_cast<StepMode>(k))));
+  }
   ctx->timers.start_time = t;
   ctx->timers.start_step = step;
   ctx->timers.start_particle_steps = ctx->particle_steps;

@@ -330,6 +330,8 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
               "bonded";
   ms.element_bulk_coefficient = opt.positive("kessler_element_bulk_coefficient", ms.bonded ? 100.0 : 1.0, "",
                                              "modulus of the element volumetric term as a multiple of the material's K0 (report: 1)");
+  ms.stretch_inertia_scale = opt.positive("kessler_stretch_inertia_scale", 1.0, "",
+                                          "stretch inertia M as a multiple of (3/5) m h0^2 (mass scaling of the breathing mode)");
   ms.tangential_viscosity = opt.nonnegative("kessler_tangential_viscosity", ms.pair.viscosity, "",
                                             "tangential viscosity between corner and body-centre particles of intact elements (default: c0)");
   {

@@ -164,8 +164,11 @@ PetscErrorCode ReportProgress(AppCtx* ctx, double time, long step, bool force) {
   const double frac = time / ctx->config.max_time;
   const double done = (time - tm.start_time) / (ctx->config.max_time - tm.start_time);
   const double eta = done > 0 ? wall * (1 - done) / done : 0;
-  PetscCall(PetscPrintf(ctx->comm, "kessler: t = %.5g us (%5.1f %%)  step %ld  dt %.3g us  %.1f steps/s  %.3g particle-steps/s  ETA %.0f s\n",
-                        time, 100 * frac, step, ctx->next_dt, rate, wall > 0 ? (ctx->particle_steps - tm.start_particle_steps) / wall : 0.0, eta));
+  const StepRecord& sr = ctx->step_record;
+  PetscCall(PetscPrintf(ctx->comm,
+                        "kessler: t = %.5g us (%5.1f %%)  step %ld  dt %.3g us (%s, %.3g of acoustic)  %.1f steps/s  %.3g particle-steps/s  ETA %.0f s\n",
+                        time, 100 * frac, step, ctx->next_dt, step_mode_name(sr.last), sr.last_ratio, rate,
+                        wall > 0 ? (ctx->particle_steps - tm.start_particle_steps) / wall : 0.0, eta));
   PetscFunctionReturn(0);
 }
 
@@ -227,17 +230,34 @@ PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step) {
                       {"energy_error_relative", scale > 0 ? final_error / scale : 0.0},
                       {"max_energy_error_relative", scale > 0 ? ctx->max_energy_error / scale : 0.0},
                       {"entropy_decreased", ctx->entropy_decreased ? 1.0 : 0.0},
+                      {"energy_error_limit", ctx->config.energy_error_limit},
+                      {"energy_error_limit_exceeded", ctx->energy_limit_exceeded ? 1.0 : 0.0},
                       {"exit_status", static_cast<double>(ctx->exit_status)},
                       {"ranks", static_cast<double>(ctx->halo.size)},
                       {"halo_builds", static_cast<double>(ctx->halo.builds)},
                       {"repartitions", static_cast<double>(ctx->halo.balances)},
                       {"migrated_particles", ctx->halo.migrated}};
+  // The stable step: its mean and smallest ratio to the acoustic crossing, and how many steps
+  // each mode set.
+  const StepRecord& sr = ctx->step_record;
+  numbers.push_back({"dt_over_acoustic_mean", sr.mean()});
+  numbers.push_back({"dt_over_acoustic_min", sr.steps > 0 ? sr.ratio_min : 0.0});
+  numbers.push_back({"steps_per_us", time > ctx->timers.start_time ? (step - ctx->timers.start_step) / (time - ctx->timers.start_time) : 0.0});
+  for (int k = 0; k < step_mode_count; ++k)
+    numbers.push_back({std::string("steps_limited_by_") + step_mode_name(static_cast<StepMode>(k)), static_cast<double>(sr.limited[k])});
   numbers.insert(numbers.end(), failures.begin(), failures.end());
   write_summary_json(ctx->comm, ctx->config.output_dir + "/" + kSummaryFileName, numbers,
                      {{"ts_type", scheme}, {"output_dir", ctx->config.output_dir}});
   PetscCall(PetscPrintf(ctx->comm, "kessler: done: t = %g us, %ld steps, wall %.2f s, energy error %.3e of the initial %s\n",
                         time, step, wall, scale > 0 ? final_error / scale : 0.0,
                         EnergyScaleName(ctx)));
+  if (sr.steps > 0) {
+    std::ostringstream modes;
+    for (int k = 0; k < step_mode_count; ++k)
+      if (sr.limited[k]) modes << (modes.tellp() > 0 ? ", " : "") << step_mode_name(static_cast<StepMode>(k)) << " " << sr.limited[k];
+    PetscCall(PetscPrintf(ctx->comm, "kessler: step: dt / dt_acoustic mean %.3g, min %.3g; steps set by %s\n", sr.mean(),
+                          sr.ratio_min, modes.str().c_str()));
+  }
   PetscFunctionReturn(0);
 }
 

@@ -30,6 +30,7 @@ PetscErrorCode FormRHS(TS ts, PetscReal t, Vec U, Vec F, void* ptr) {
   PetscCall(VecRestoreArrayRead(U, &u));
   ctx->rhs_evaluations++;
   ctx->stage_min_time = std::min(ctx->stage_min_time, ctx->model->characteristic_time());
+  ctx->stage_times.merge(ctx->model->step_times());
   if (!ok && !ctx->trouble) {
     std::string who;
     PetscCall(DescribeParticle(ctx, ctx->model->trouble().index, &who));
@@ -57,6 +58,7 @@ PetscErrorCode PreStep(TS ts) {
   else if (remaining < 2 * dt) dt = 0.5 * remaining;  // avoid a sliver step next
   PetscCall(TSSetTimeStep(ts, dt));
   ctx->stage_min_time = std::numeric_limits<double>::max();
+  ctx->stage_times = StepTimes{};
   PetscFunctionReturn(0);
 }
 
@@ -96,6 +98,49 @@ PetscErrorCode ReduceElementUpdate(AppCtx* ctx, ElementUpdate* up) {
   PetscFunctionReturn(0);
 }
 
+// The step just taken against the acoustic crossing of its stage evaluations, and the mode that
+// sets the next step (over all ranks).
+PetscErrorCode RecordStepLimit(AppCtx* ctx, double dt) {
+  PetscFunctionBeginUser;
+  StepTimes& times = ctx->stage_times;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, times.time.data(), step_mode_count, MPI_DOUBLE, MPI_MIN, ctx->comm));
+  StepRecord& r = ctx->step_record;
+  const double acoustic = acoustic_step_factor * times[StepMode::acoustic];
+  if (std::isfinite(acoustic) && acoustic > 0) {
+    const double ratio = dt / acoustic;
+    r.ratio_sum += ratio;
+    r.ratio_min = std::min(r.ratio_min, ratio);
+    r.last_ratio = ratio;
+    r.steps++;
+  }
+  r.last = times.limiting();
+  r.limited[static_cast<int>(r.last)]++;
+  PetscFunctionReturn(0);
+}
+
+// An explicit scheme past its stability limit (too large a -kessler_cfl for it) gains energy
+// without bound, long before a density goes negative. Checked at every history line and at the
+// end of the run, on the global balance, so every rank decides alike. *message: empty, or why
+// the run must stop.
+PetscErrorCode CheckEnergyError(AppCtx* ctx, TS ts, double t, long step, double dt, std::string* message) {
+  PetscFunctionBeginUser;
+  message->clear();
+  const double limit = ctx->config.energy_error_limit, scale = EnergyScale(ctx), error = EnergyError(ctx);
+  if (limit > 0 && scale > 0 && !(std::abs(error) <= limit * scale)) {
+    std::string scheme;
+    PetscCall(TimeStepperName(ts, &scheme));
+    std::ostringstream s;
+    s << "energy error at t = " << t << " us (step " << step << "): " << error / scale << " of the initial "
+      << EnergyScaleName(ctx) << ", beyond -kessler_energy_error_limit " << limit << "; the step (";
+    if (ctx->config.dt_fixed > 0) s << "-kessler_dt_fixed " << ctx->config.dt_fixed << " us";
+    else s << "dt " << dt << " us, -kessler_cfl " << ctx->config.cfl;
+    s << ") is unstable for " << scheme;
+    *message = s.str();
+    ctx->energy_limit_exceeded = true;
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode StopRun(AppCtx* ctx, TS ts, const std::string& message) {
   PetscFunctionBeginUser;
   if (!ctx->trouble) {
@@ -116,6 +161,7 @@ PetscErrorCode PostStep(TS ts) {
   PetscCall(TSGetTimeStep(ts, &dt));
   PetscCall(TSGetStepNumber(ts, &step));
   ctx->particle_steps += static_cast<double>(ctx->halo.active ? ctx->halo.n_total : ctx->view.n);
+  ctx->last_dt = dt;
   // All ranks stop together, with the message of the lowest rank in trouble.
   std::string message = ctx->trouble_message;
   if (AgreeMessage(ctx->comm, ctx->trouble, &message)) {
@@ -150,6 +196,7 @@ PetscErrorCode PostStep(TS ts) {
   // The next step follows from the stage evaluations of this one (no extra RHS pass).
   const double local_min_time = ctx->stage_min_time;
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ctx->stage_min_time, 1, MPI_DOUBLE, MPI_MIN, ctx->comm));
+  PetscCall(RecordStepLimit(ctx, dt));
   const double stable = ctx->config.cfl * ctx->stage_min_time;
   ctx->next_dt = ctx->config.dt_fixed > 0 ? ctx->config.dt_fixed : stable;
   if (ctx->config.dt_fixed == 0 && stable < ctx->config.dt_min) {
@@ -164,21 +211,10 @@ PetscErrorCode PostStep(TS ts) {
   }
   if (step % ctx->config.history_interval == 0) {
     PetscCall(RecordHistory(ctx, t, step, dt));
-    // An explicit scheme past its stability limit (too large a -kessler_cfl for it) gains
-    // energy without bound, long before a density goes negative. The balance is global, so
-    // every rank stops at the same line.
-    const double limit = ctx->config.energy_error_limit, scale = EnergyScale(ctx), error = EnergyError(ctx);
-    if (limit > 0 && scale > 0 && !(std::abs(error) <= limit * scale)) {
-      std::string scheme;
-      PetscCall(TimeStepperName(ts, &scheme));
-      std::ostringstream s;
-      s << "energy error at t = " << t << " us (step " << step << "): " << error / scale << " of the initial "
-        << EnergyScaleName(ctx) << ", beyond -kessler_energy_error_limit "
-        << limit << "; the step (";
-      if (ctx->config.dt_fixed > 0) s << "-kessler_dt_fixed " << ctx->config.dt_fixed << " us";
-      else s << "dt " << dt << " us, -kessler_cfl " << ctx->config.cfl;
-      s << ") is unstable for " << scheme;
-      PetscCall(StopRun(ctx, ts, s.str()));
+    std::string message;
+    PetscCall(CheckEnergyError(ctx, ts, t, step, dt, &message));
+    if (!message.empty()) {
+      PetscCall(StopRun(ctx, ts, message));
       PetscFunctionReturn(0);
     }
   }
@@ -215,10 +251,13 @@ PetscErrorCode InitialStep(AppCtx* ctx) {
   PetscFunctionBeginUser;
   if (!ctx->work) PetscCall(VecDuplicate(ctx->X, &ctx->work));
   ctx->stage_min_time = std::numeric_limits<double>::max();
+  ctx->stage_times = StepTimes{};
   PetscReal t;
   PetscCall(TSGetTime(ctx->ts, &t));
   PetscCall(FormRHS(ctx->ts, t, ctx->X, ctx->work, ctx));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ctx->stage_min_time, 1, MPI_DOUBLE, MPI_MIN, ctx->comm));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, ctx->stage_times.time.data(), step_mode_count, MPI_DOUBLE, MPI_MIN, ctx->comm));
+  ctx->step_record.last = ctx->stage_times.limiting();
   ctx->next_dt = ctx->config.dt_fixed > 0 ? ctx->config.dt_fixed : ctx->config.cfl * ctx->stage_min_time;
   PetscFunctionReturn(0);
 }
@@ -354,7 +393,7 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
     PetscCall(TSGetConvergedReason(ctx->ts, &reason));
     if (ctx->trouble) {
       PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", ctx->trouble_message.c_str()));
-      PetscCall(RecordHistory(ctx, t, step, 0.0));
+      PetscCall(RecordHistory(ctx, t, step, ctx->last_dt));
       PetscCall(WriteParticleFrame(ctx, t, step));
       ctx->exit_status = 3;
       break;
@@ -368,7 +407,7 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
     const bool at_output = t >= next_output * (1 - 1e-12);
     const bool at_end = t >= cfg.max_time * (1 - 1e-12) || reason == TS_CONVERGED_ITS;
     if (at_output || at_end) {
-      if (step % cfg.history_interval != 0) PetscCall(RecordHistory(ctx, t, step, 0.0));
+      if (step % cfg.history_interval != 0) PetscCall(RecordHistory(ctx, t, step, ctx->last_dt));
       PetscCall(WriteParticleFrame(ctx, t, step));
       if (at_output && cfg.output_interval > 0) ctx->next_output += cfg.output_interval;
     }
@@ -389,6 +428,15 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
     if (!done && ctx->decompose_due) {
       ctx->decompose_due = false;
       PetscCall(Decompose(ctx, false));
+    }
+  }
+  if (ctx->exit_status == 0) {
+    // The last history line may lie between the checked ones.
+    std::string message;
+    PetscCall(CheckEnergyError(ctx, ctx->ts, t, step, ctx->last_dt, &message));
+    if (!message.empty()) {
+      PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", message.c_str()));
+      ctx->exit_status = 3;
     }
   }
   PetscCall(ReportProgress(ctx, t, step, true));

@@ -14,6 +14,16 @@ namespace {
 constexpr double element_coupling_safety = 2.0;
 }  // namespace
 
+const char* step_mode_name(StepMode mode) {
+  switch (mode) {
+    case StepMode::acoustic: return "acoustic";
+    case StepMode::contact: return "contact";
+    case StepMode::breathing: return "breathing";
+    case StepMode::element: return "element";
+  }
+  return "?";
+}
+
 MaterialModel::MaterialModel(const Material& m)
     : material(m), eos(make_eos(m)), bulk_modulus(m.reference_bulk_modulus()),
       modulus_exponent(m.bulk_modulus_exponent()), shear_modulus(m.G0) {}
@@ -558,13 +568,14 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
 
   double tmin = std::numeric_limits<double>::max();
   std::size_t imin = 0;
+  step_times_ = StepTimes{};
   const double xi = coef.contact_xi;
   for (std::size_t i = 0; i < n; ++i) {
     const double* x = X + i * state::block;
     double* f = Xdot + i * state::block;
     const ParticleSums& sum = sums_[i];
     const double m = view.mass[i], h0 = view.h0[i];
-    const double V0 = reference_volume(h0), M = stretch_inertia(m, h0);
+    const double V0 = reference_volume(h0), M = settings_.stretch_inertia_scale * stretch_inertia(m, h0);
     const double F = x[state::stretch], H = x[state::H];
     const double rho = thermo_.density[i], cs = thermo_.sound_speed[i], P = thermo_.pressure[i];
     const double theta = thermo_.temperature[i];
@@ -594,16 +605,22 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     // and the volumetric term adds its springs on the centre and the stretch.
     const double mu = sum.in_element != 0 ? materials_[view.material[i]].shear_modulus : 0.0;
     const double cl = std::sqrt(cs * cs + 4.0 / 3.0 * mu / rho);
-    double t = side_[i].h / (cl + std::sqrt(sum.relative_speed2));
+    StepTimes mode;
+    mode.time[static_cast<int>(StepMode::acoustic)] = side_[i].h / (cl + std::sqrt(sum.relative_speed2));
     const double ksum = sum.stiffness;
-    if (ksum > 0) t = std::min(t, 0.5 / std::sqrt(4.0 / 3.0 * ksum / m));
+    if (ksum > 0) mode.time[static_cast<int>(StepMode::contact)] = 0.5 / std::sqrt(4.0 / 3.0 * ksum / m);
     const double k_stretch = 9.0 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0;
-    t = std::min(t, 0.5 / std::sqrt(k_stretch / M));
+    mode.time[static_cast<int>(StepMode::breathing)] = 0.5 / std::sqrt(k_stretch / M);
     if (sum.in_element != 0)
-      t = std::min(t, 0.5 / std::sqrt(4.0 / 3.0 * sum.element_stiffness / m + (k_stretch + sum.stretch_stiffness) / M));
-    if (t < tmin && view.is_owned(i)) {  // a ghost lacks the neighbours beyond the halo
-      tmin = t;
-      imin = i;
+      mode.time[static_cast<int>(StepMode::element)] =
+          0.5 / std::sqrt(4.0 / 3.0 * sum.element_stiffness / m + (k_stretch + sum.stretch_stiffness) / M);
+    const double t = mode[mode.limiting()];
+    if (view.is_owned(i)) {  // a ghost lacks the neighbours beyond the halo
+      step_times_.merge(mode);
+      if (t < tmin) {
+        tmin = t;
+        imin = i;
+      }
     }
   }
   characteristic_time_ = tmin;
@@ -631,7 +648,7 @@ EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
     b.particles++;
     const double* x = X + i * state::block;
     const double w = mirrors_.multiplicity(view.flags[i]);
-    const double m = view.mass[i], M = stretch_inertia(m, view.h0[i]);
+    const double m = view.mass[i], M = settings_.stretch_inertia_scale * stretch_inertia(m, view.h0[i]);
     const double p2 = x[state::p] * x[state::p] + x[state::p + 1] * x[state::p + 1] + x[state::p + 2] * x[state::p + 2];
     b.kinetic += w * (0.5 * p2 / m + 0.5 * x[state::H] * x[state::H] / M);
     b.internal += w * m * thermo_.specific_energy[i];

@@ -21,6 +21,13 @@ cases = {
     # energy error passes the limit (0.1 of the initial kinetic energy) before anything else.
     "energy_growth": (["-left_strength", "-right_strength", "-kessler_cfl", "1.5"],
                       r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(dt [0-9.e-]+ us, -kessler_cfl 1.5\) is unstable for rk 2a"),
+    # The energy error is checked at the end of the run too, not only at history lines: one
+    # huge step ends the run at step 1, before the first checked line (exit 0 before); and a
+    # run whose history lines are farther apart than the run is long.
+    "energy_error_at_end_fixed_step": (["-kessler_dt_fixed", "10"],
+                                       r"energy error at t = [0-9.e-]+ us \(step 1\): [0-9.e+-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(-kessler_dt_fixed 10 us\) is unstable for rk 2a"),
+    "energy_error_at_end_sparse_history": (["-kessler_cfl", "2", "-kessler_history_interval", "100000"],
+                                           r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e+-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(dt [0-9.e-]+ us, -kessler_cfl 2\) is unstable for rk 2a"),
 }
 for name, (args, pattern) in cases.items():
     out, log = k.run(name, k.opts("collision") + args, expect=None)
@@ -34,4 +41,7 @@ for name, (args, pattern) in cases.items():
     c.check(f"{name}: history.csv and the last frame are readable", len(h["time_us"]) >= 1 and os.path.exists(os.path.join(out, "particles.xmf")),
             f"{len(h['time_us'])} history lines, last frame at t = {kt.frame(out)['time_us']}")
     c.check(f"{name}: summary.json records the stop", kt.summary(out)["exit_status"] == 3, kt.summary(out)["exit_status"])
+    if name.startswith("energy"):
+        c.check(f"{name}: summary.json says the energy-error limit was passed", kt.summary(out)["energy_error_limit_exceeded"] == 1,
+                kt.summary(out)["energy_error_limit_exceeded"])
 c.done()
