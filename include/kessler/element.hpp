@@ -173,6 +173,14 @@ Eigen::Matrix3d element_deformation_gradient(const ElementReference& ref,
 // distortion stiffen the volumetric term beyond the stable step's reference estimate.
 double volume_stiffening(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x);
 
+// The six sub-element volumes V^(j) at the current centres and their exact gradients
+// dV^(j)/dx_a in the 9 centres (a = 8 the body centre; each row sums to zero).
+struct SubElementVolumes {
+  std::array<double, 6> V{};
+  std::array<std::array<Eigen::Vector3d, 9>, 6> gradient;
+};
+SubElementVolumes sub_element_volumes(const std::array<Eigen::Vector3d, 9>& x);
+
 // Reference positions of the element on lattice cell with body centre `centre` and edge a:
 // corner a at centre + a (di - 1/2, dj - 1/2, dk - 1/2), body centre at `centre`.
 std::array<Eigen::Vector3d, 9> cube_element_positions(const Eigen::Vector3d& centre, double a);

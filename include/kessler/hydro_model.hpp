@@ -91,6 +91,12 @@ struct ModelSettings {
   // Not bonded (the report's construction, eq. 3): tension-only term of modulus c K0 (c = 1),
   // contact everywhere.
   bool bonded = true;
+  // Lattice volume (bonded, docs/method.md §2a): a particle that only intact elements hold takes
+  // its volume from them, F^3 = J_i, the mean of V^(j)/V0^(j) over the sub-elements around it,
+  // and the EOS pressure acts on the centres through J_i; no penalty term, no breathing mode.
+  // A particle leaves the lattice (own F, contact with its neighbours) when an element of it
+  // begins to fail; an eroded element releases at once.
+  bool lattice = false;
   double element_bulk_coefficient = 100.0;
   // Selective mass scaling: the stretch inertia M = scale (3/5) m h0^2. The breathing mode is
   // sub-grid motion that carries no momentum; more inertia slows it without touching p.
@@ -178,6 +184,19 @@ class HydroModel {
   // dt: the step just taken (for rate-dependent yield).
   ElementUpdate update_elements(const ParticleView& view, double* X, double dt);
 
+  // Lattice volume: puts the stretches of the particles the intact lattice holds on its volume,
+  // F = J_i^(1/3) (update_elements does it first). For a state made by moving positions by hand.
+  void follow_lattice(const ParticleView& view, double* X) {
+    prepare(view, X);
+    if (settings_.lattice) reset_lattice_stretches(view, X);
+  }
+  // How many particles the intact lattice holds (lattice volume; after an evaluation).
+  std::size_t lattice_particles() const {
+    std::size_t n = 0;
+    for (char s : slaved_) n += s != 0;
+    return n;
+  }
+
   // Per-particle view of the elements for output: for a body centre its element's values, for
   // a corner the mean over its intact elements. equivalent_stress is the von Mises sqrt(3) tau.
   struct ElementFields {
@@ -244,6 +263,17 @@ class HydroModel {
   // through the planes `crossed`) belong to one intact lattice?
   bool element_acts(const ParticleView& view, const double* X, std::size_t e, std::array<int, 9>* nodes = nullptr) const;
   bool lattice_pair(const ParticleView& view, int i, int j, int crossed) const;
+  // Lattice volume: which particles the intact lattice holds (slaved_), and their weights
+  // Omega_i (sub-elements around them, images counted); the sub-element volumes of intact
+  // elements on the forces (pressure through J_i, the sub-element bulk viscosity) and rates.
+  void mark_lattice(const ParticleView& view, const double* X);
+  bool intact_element(const double* X, std::size_t e) const {
+    const double* s = X + e * state::block;
+    return s[state::deviatoric_damage] == 0 && s[state::normal_damage] == 0;
+  }
+  // Sets, for the particles the lattice holds, F = J_i^(1/3) and H = 0 (once per step: the
+  // integrated F then never drifts from the lattice's volume).
+  void reset_lattice_stretches(const ParticleView& view, double* X);
   // Is one of i, j the body centre of an eroded element still waiting to release, the other its corner?
   bool limbo_pair(const ParticleView& view, int i, int j) const;
   // A pair opened by an erosion that could not pay for its contact energy stays out
@@ -332,6 +362,8 @@ class HydroModel {
   std::vector<double> list_xyz_, list_h_;  // positions and radii when the list was built
   std::vector<char> bound_real_, bound_ghost_;  // per listed pair: bound by the intact lattice
   std::vector<int> held_;                       // per particle: acting, uneroded elements that hold it
+  std::vector<char> slaved_;                    // lattice volume: per particle, held by the intact lattice
+  std::vector<double> lattice_weight_;          // ... and its Omega_i
   std::vector<char> limbo_;                     // per body centre: eroded, acting (not yet released)
   std::vector<int> body_planes_;                // per body: the planes that cut it (bit k)
   std::vector<int> pairs_start_, pairs_of_;     // per particle: its listed pairs
@@ -356,6 +388,8 @@ class HydroModel {
     double element_stiffness;  // of the volumetric term, on the centre and on the stretch
     double stretch_stiffness;
     double in_element;         // 1 if an acting element holds the particle
+    double lattice_ratio;      // lattice volume: sum of V^(j)/V0^(j) over the sub-elements around it
+    double lattice_rate;       // ... and of their rates
   };
   std::vector<ParticleSums> sums_;
   std::vector<double> released_energy_;

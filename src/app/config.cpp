@@ -325,9 +325,18 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   ms.pair.series = opt.choice("kessler_contact_springs", "series", {"series", "parallel"}, "penalty stiffness of a pair") == "series";
   ms.pair.stiffening = opt.boolean("kessler_contact_stiffening", !report, "penalty stiffness follows K(rho) = K0 (rho/rho0)^K'");
   ms.skin = opt.positive("kessler_skin", 0.1, "", "Verlet skin of the neighbour list, fraction of the largest reference radius");
-  ms.bonded = opt.choice("kessler_element_volume", report ? "tension" : "bonded", {"bonded", "tension"},
-                         "element volumetric term: bonded (two-sided, no contact inside intact elements) or the report's tension-only") ==
-              "bonded";
+  const std::string volume = opt.choice("kessler_element_volume", report ? "tension" : "bonded", {"bonded", "lattice", "tension"},
+                                        "element volumetric term: bonded (two-sided penalty, no contact inside intact elements), "
+                                        "lattice (the intact lattice sets its particles' volume; no penalty, no breathing mode) "
+                                        "or the report's tension-only penalty");
+  ms.bonded = volume != "tension";
+  ms.lattice = volume == "lattice";
+  {
+    int size = 1;
+    MPI_Comm_size(comm, &size);
+    if (ms.lattice && size > 1)
+      throw InputError("-kessler_element_volume lattice runs on one rank so far (this run has " + std::to_string(size) + ")");
+  }
   ms.element_bulk_coefficient = opt.positive("kessler_element_bulk_coefficient", ms.bonded ? 100.0 : 1.0, "",
                                              "modulus of the element volumetric term as a multiple of the material's K0 (report: 1)");
   ms.stretch_inertia_scale = opt.positive("kessler_stretch_inertia_scale", 1.0, "",

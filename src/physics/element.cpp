@@ -303,6 +303,25 @@ double volume_stiffening(const ElementReference& ref, const std::array<Eigen::Ve
   return stiffness / ref.centre_volume_stiffness;
 }
 
+SubElementVolumes sub_element_volumes(const std::array<Eigen::Vector3d, 9>& x) {
+  SubElementVolumes out;
+  double v[8][3];
+  relative_corners(x, v);
+  for (int j = 0; j < 6; ++j) {
+    const SubVolume sv = sub_element_volume(v, j);
+    out.V[j] = sv.V;
+    double grad[8][3] = {};
+    add_sub_volume_gradient(sv, j, 1.0, grad);
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int a = 0; a < 8; ++a) {
+      out.gradient[j][a] = Eigen::Vector3d(grad[a][0], grad[a][1], grad[a][2]);
+      centre -= out.gradient[j][a];
+    }
+    out.gradient[j][element_body_centre] = centre;
+  }
+  return out;
+}
+
 Eigen::Matrix3d element_deformation_gradient(const ElementReference& ref,
                                              const std::array<Eigen::Vector3d, 9>& x, int point) {
   double c[8][3];

@@ -19,8 +19,12 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
   // extra thermodynamic pass this update needs.
   bool any_strength = false;
   for (const auto& mm : materials_) any_strength = any_strength || static_cast<bool>(mm.yield);
-  if (!view.corners || !any_strength) return out;
+  if (!view.corners) return out;
   PhaseScope phase(observer_, Phase::element_update);
+  // Lattice volume: the held particles' stretches back onto the lattice's volume (the step's
+  // integration of F^3 = J_i leaves an error of the integrator's order), before anything reads them.
+  if (settings_.lattice && list_valid_) reset_lattice_stretches(view, X);
+  if (!any_strength) return out;
   // Thermo (pressure, temperature) and the id map. A state in numerical trouble is left as it
   // is: the next evaluation reports it.
   if (!prepare(view, X)) return out;
@@ -170,7 +174,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     // particles it alone held and the rest of the lattice open. Their energy is paid from the
     // energy this step's damage releases; what a step cannot pay for stays out of contact (grace).
     double opened = 0;
-    bool erodes = false;
+    bool erodes = false, opens = false;
     const unsigned modes = damaged ? failure_none : failure_modes(mm.failure, fs);
     if (modes != failure_none) {
       const std::size_t b = static_cast<std::size_t>(view.body[e]);
@@ -182,12 +186,23 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       advance_damage(next.d, next.D, mm.failure.omega);
       tally.damaging++;
       erodes = eroded(next.d, next.D);
-      if (erodes && settings_.bonded) {
+      // Lattice volume: the element's particles leave the lattice when it begins to fail (they
+      // keep their volume as their own stretch, so no energy appears) and meet their
+      // neighbours by contact; bonded: when it erodes, the particles it alone held.
+      opens = settings_.lattice ? !damaged : erodes && settings_.bonded;
+      if (opens) {
         freed.resize(view.n, 0);
-        for (int a = 0; a < 9; ++a) freed[in.nodes[a]] = held_[in.nodes[a]] == 1;
+        for (int a = 0; a < 9; ++a) {
+          const int k = in.nodes[a];
+          freed[k] = settings_.lattice ? slaved_[k] : held_[k] == 1;
+        }
         opened_pairs.clear();
-        opened = unbound_contact_energy(view, in.nodes, freed, true, &opened_pairs);
+        opened = unbound_contact_energy(view, in.nodes, freed, !settings_.lattice, &opened_pairs);
         for (int a = 0; a < 9; ++a) freed[in.nodes[a]] = 0;
+        if (settings_.lattice) {
+          for (int a = 0; a < 9; ++a) slaved_[in.nodes[a]] = 0;
+          bonds_changed_ = true;
+        }
       }
     }
     if (next.plastic_strain == in.internal.plastic_strain && next.d == in.internal.d && next.D == in.internal.D) {
@@ -208,7 +223,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       released = W0 - (r1.deviatoric_energy + r1.volumetric_energy);
     }
     const double weight = mirrors_.multiplicity(0);
-    if (erodes && weight * released < opened) {
+    if (opens && weight * released < opened) {
       // It cannot pay: it erodes all the same, and the pairs it opens stay out of contact until
       // their particles separate, so no contact energy appears. (Waiting for a step that can pay
       // left elements crushed at d = 0.9 inside the lattice, with the lattice's contact off.)
@@ -219,7 +234,12 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     if (next.plastic_strain != in.internal.plastic_strain) tally.yielded++;
     if (erodes) {
       tally.eroded++;
-      if (settings_.bonded) {
+      if (settings_.lattice) {
+        // Its particles left the lattice when it began to fail: nothing is left to hold.
+        s[state::bond] = 0;
+        tally.released++;
+        bonds_changed_ = true;
+      } else if (settings_.bonded) {
         for (int a = 0; a < 9; ++a) held_[in.nodes[a]]--;
         limbo_[e] = 1;
         bonds_changed_ = true;

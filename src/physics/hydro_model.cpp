@@ -255,7 +255,11 @@ bool HydroModel::limbo_pair(const ParticleView& view, int i, int j) const {
 }
 
 bool HydroModel::lattice_pair(const ParticleView& view, int i, int j, int crossed) const {
-  if (held_[i] == 0 || held_[j] == 0 || view.body[i] != view.body[j]) return false;
+  if (settings_.lattice) {
+    if (!slaved_[i] || !slaved_[j] || view.body[i] != view.body[j]) return false;
+  } else if (held_[i] == 0 || held_[j] == 0 || view.body[i] != view.body[j]) {
+    return false;
+  }
   return (crossed & ~body_planes_[view.body[i]]) == 0;
 }
 
@@ -280,6 +284,7 @@ void HydroModel::mark_bound_pairs(const ParticleView& view, const double* X) {
     }
     for (int node : nodes) held_[node]++;
   }
+  if (settings_.lattice) mark_lattice(view, X);
   // Pairs in grace that are not listed have separated beyond reach: their grace ends here.
   decltype(grace_) listed_grace;
   auto in_grace = [&](int i, int j, int crossed_planes, std::size_t p) {
@@ -332,6 +337,56 @@ void HydroModel::mark_bound_pairs(const ParticleView& view, const double* X) {
     pairs_of_[fill[ghost[q][0]]++] = p;
     const int s = src[static_cast<std::size_t>(ghost[q][1]) - n_real_];
     if (s != ghost[q][0]) pairs_of_[fill[s]++] = p;
+  }
+}
+
+void HydroModel::mark_lattice(const ParticleView& view, const double* X) {
+  slaved_.assign(n_real_, 0);
+  lattice_weight_.assign(n_real_, 0.0);
+  // A particle is held by the lattice when every element it belongs to acts and is intact.
+  std::vector<int> all(n_real_, 0), intact(n_real_, 0);
+  for (std::size_t e = 0; e < n_real_; ++e) {
+    if (!(view.flags[e] & flag::has_element)) continue;
+    const bool holds = element_acts(view, X, e) && intact_element(X, e);
+    for (int a = 0; a < 9; ++a) {
+      int k = static_cast<int>(e);
+      if (a < 8) {
+        const int id = view.corners[8 * e + a];
+        if (id < 0 || static_cast<std::size_t>(id) >= local_of_id_.size() || local_of_id_[id] < 0) continue;
+        k = local_of_id_[id];
+      }
+      all[k]++;
+      if (!holds) continue;
+      intact[k]++;
+      // A corner is in the 3 sub-elements of its faces, in the element and in its mirror images.
+      lattice_weight_[k] += a == element_body_centre ? 6.0 : 3.0 * mirrors_.images_sharing(view.flags[k]);
+    }
+  }
+  for (std::size_t k = 0; k < n_real_; ++k) slaved_[k] = all[k] > 0 && all[k] == intact[k];
+}
+
+void HydroModel::reset_lattice_stretches(const ParticleView& view, double* X) {
+  if (slaved_.size() != view.n) return;
+  std::vector<double> ratio(view.n, 0.0);
+  ElementInputs in;
+  for (std::size_t e = 0; e < view.n; ++e) {
+    if (!intact_element(X, e) || !gather_element(view, X, e, in)) continue;
+    const SubElementVolumes sv = sub_element_volumes(in.x);
+    const ElementReference& ref = element_reference(view.h0[e]);
+    for (int j = 0; j < element_sub_elements; ++j) {
+      const double r = sv.V[j] / ref.sub_volume[j];
+      ratio[e] += r;
+      for (int c = 0; c < 4; ++c) {
+        const int k = in.nodes[element_face[j][c]];
+        ratio[k] += (mirrors_.empty() ? 1.0 : mirrors_.images_sharing(view.flags[k])) * r;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < view.n; ++k) {
+    if (!slaved_[k]) continue;
+    double* x = X + k * state::block;
+    x[state::stretch] = std::cbrt(ratio[k] / lattice_weight_[k]);
+    x[state::H] = 0;
   }
 }
 
@@ -396,8 +451,10 @@ bool HydroModel::gather_element(const ParticleView& view, const double* X, std::
 
 ElementResult HydroModel::respond(const ParticleView& view, std::size_t e, const ElementInputs& in) {
   const MaterialModel& mm = materials_[view.material[e]];
-  return element_response(element_reference(view.h0[e]), in.x, in.stretch, in.mass, in.internal, mm.shear_modulus,
-                          settings_.element_bulk_coefficient * mm.bulk_modulus, settings_.quadrature,
+  // Lattice volume: no volumetric term in the element (the lattice carries it through J_i).
+  const double K = settings_.lattice ? 0.0 : settings_.element_bulk_coefficient * mm.bulk_modulus;
+  return element_response(element_reference(view.h0[e]), in.x, in.stretch, in.mass, in.internal, mm.shear_modulus, K,
+                          settings_.quadrature,
                           settings_.bonded ? VolumeLaw::two_sided : VolumeLaw::tension, settings_.hourglass_fraction);
 }
 
@@ -510,7 +567,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     // frequencies add (below) and the coupling between its neighbours is covered by a factor
     // element_coupling_safety (measured on the shaken block of test_strength_dynamics).
     const MaterialModel& mm = materials_[view.material[nodes[8]]];
-    const double Kv = element_coupling_safety * settings_.element_bulk_coefficient * mm.bulk_modulus;
+    const double Kv = settings_.lattice ? 0.0 : element_coupling_safety * settings_.element_bulk_coefficient * mm.bulk_modulus;
     const double edge = view.h0[nodes[8]] / radius_per_edge;
     for (int a = 0; a < 9; ++a) {
       const bool centre = a == element_body_centre;
@@ -555,14 +612,75 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     for (int d = 0; d < 3; ++d) sb.force[d] = force_b[d];
     sb.dissipation = dissipation_b;
   };
+  // Lattice volume of an intact element (method: docs/method.md §2a). U = sum_i m_i u(rho0_i / J_i,
+  // s_i) for the particles it holds, J_i = (1/Omega_i) sum over their sub-elements j of
+  // V^(j)/V0^(j), so the force on centre k is sum_j pi_j dV^(j)/dx_k with
+  // pi_j = (1/V0^(j)) sum_{i in j} Q_i / Omega_i, where Q_i = -dU/dJ_i = V0_i P_i plus the pairs'
+  // force on the stretch through dF_i/dJ_i = 1/(3 F_i^2). A sub-element bulk viscosity
+  // p_v = -c1 rho cs h (dV^(j)/dt)/(3 V0^(j)) stands for the particle's, whose stretch the
+  // lattice now sets; its dissipation goes to the five particles by mass share.
+  auto add_lattice_forces = [&](const ElementInputs& in, ElementForces& f) {
+    const int b = in.nodes[8];
+    if (!intact_element(X, static_cast<std::size_t>(b))) return;  // its sub-elements hold no particle's volume
+    const SubElementVolumes sv = sub_element_volumes(in.x);
+    const ElementReference& ref = element_reference(view.h0[b]);
+    double q[9], images[9], share[9];
+    std::array<Eigen::Vector3d, 9> v;
+    double rho_cs_h[9];
+    for (int a = 0; a < 9; ++a) {
+      const int k = in.nodes[a];
+      const double* x = X + static_cast<std::size_t>(k) * state::block;
+      v[a] = Eigen::Vector3d(x[state::p], x[state::p + 1], x[state::p + 2]) / in.mass[a];
+      images[a] = mirrors_.empty() ? 1.0 : mirrors_.images_sharing(view.flags[k]);
+      q[a] = 0;
+      if (slaved_[k]) {
+        const double F = x[state::stretch];
+        const double Q = reference_volume(view.h0[k]) * thermo_.pressure[k] + sums_[k].stretch_force / (3 * F * F);
+        q[a] = Q / lattice_weight_[k];
+      }
+      rho_cs_h[a] = thermo_.density[k] * thermo_.sound_speed[k] * side_[k].h;
+      share[a] = in.mass[a] * (a == element_body_centre ? 1.0 / 6.0 : 1.0 / 24.0);
+    }
+    for (int j = 0; j < element_sub_elements; ++j) {
+      const int* face = element_face[j];
+      const int nodes_j[5] = {face[0], face[1], face[2], face[3], element_body_centre};
+      const double V0 = ref.sub_volume[j];
+      double rate = 0, pi = 0, viscous = 0, total_share = 0;
+      for (int a : nodes_j) {
+        rate += sv.gradient[j][a].dot(v[a]);
+        pi += q[a];
+        viscous += share[a] * rho_cs_h[a];
+        total_share += share[a];
+      }
+      rate /= V0;  // dJ^(j)/dt
+      const double p_v = -coef.bulk_viscosity * (viscous / total_share) * rate / 3.0;
+      pi = pi / V0 + p_v;
+      for (int a : nodes_j) f.centre_force[a] += pi * sv.gradient[j][a];
+      const double dissipation = -p_v * rate * V0;  // >= 0
+      const double ratio = sv.V[j] / V0;
+      for (int a : nodes_j) {
+        ParticleSums& sk = sums_[in.nodes[a]];
+        sk.dissipation += images[a] * dissipation * share[a] / total_share;
+        sk.lattice_ratio += images[a] * ratio;
+        sk.lattice_rate += images[a] * rate;
+      }
+    }
+  };
   for_each_element(view, X, [&](const ElementInputs& in, const ElementForces& r) {
     bool on_plane = false;
     if (!mirrors_.empty())
       for (int a = 0; a < 9; ++a) on_plane = on_plane || (view.flags[in.nodes[a]] & flag::on_plane_mask);
+    const ElementForces* forces = &r;
+    ElementForces with_lattice;
+    if (settings_.lattice) {
+      with_lattice = r;
+      add_lattice_forces(in, with_lattice);
+      forces = &with_lattice;
+    }
     if (on_plane)
-      scatter(in, r, std::true_type{});
+      scatter(in, *forces, std::true_type{});
     else
-      scatter(in, r, std::false_type{});
+      scatter(in, *forces, std::false_type{});
   });
   phase.reset();
 
@@ -579,10 +697,14 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     const double F = x[state::stretch], H = x[state::H];
     const double rho = thermo_.density[i], cs = thermo_.sound_speed[i], P = thermo_.pressure[i];
     const double theta = thermo_.temperature[i];
-    const double Fdot = H / M;
+    // A particle the lattice holds follows its volume, 3 F^2 Fdot = dJ_i/dt; the pressure and
+    // the pairs' stretch force act on the centres (above), and the sub-element viscosity
+    // stands for its bulk viscosity.
+    const bool slaved = settings_.lattice && slaved_[i];
+    const double Fdot = slaved ? sum.lattice_rate / (lattice_weight_[i] * 3 * F * F) : H / M;
     const double dVdF = 3 * F * F * V0;
     // Bulk viscosity p_B = -c1 rho cs h Fdot acts as a pressure on F.
-    const double pB = -coef.bulk_viscosity * rho * cs * side_[i].h * Fdot;
+    const double pB = slaved ? 0.0 : -coef.bulk_viscosity * rho * cs * side_[i].h * Fdot;
     const double bulk_dissipation = -dVdF * pB * Fdot;
     bool fixed[3];
     mirrors_.constrained_axes(view.flags[i], fixed);
@@ -591,7 +713,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
       f[state::p + d] = fixed[d] ? 0.0 : sum.force[d];
     }
     f[state::stretch] = Fdot;
-    f[state::H] = dVdF * P + sum.stretch_force + dVdF * pB;
+    f[state::H] = slaved ? 0.0 : dVdF * P + sum.stretch_force + dVdF * pB;
     f[state::entropy] = (sum.dissipation + bulk_dissipation + sum.heat) / theta;
     for (int k = 0; k < state::element_size; ++k) f[state::element + k] = 0.0;
 
@@ -610,8 +732,8 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     const double ksum = sum.stiffness;
     if (ksum > 0) mode.time[static_cast<int>(StepMode::contact)] = 0.5 / std::sqrt(4.0 / 3.0 * ksum / m);
     const double k_stretch = 9.0 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0;
-    mode.time[static_cast<int>(StepMode::breathing)] = 0.5 / std::sqrt(k_stretch / M);
-    if (sum.in_element != 0)
+    if (!slaved) mode.time[static_cast<int>(StepMode::breathing)] = 0.5 / std::sqrt(k_stretch / M);
+    if (sum.in_element != 0 && !slaved)
       mode.time[static_cast<int>(StepMode::element)] =
           0.5 / std::sqrt(4.0 / 3.0 * sum.element_stiffness / m + (k_stretch + sum.stretch_stiffness) / M);
     const double t = mode[mode.limiting()];

@@ -75,7 +75,8 @@ ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroMode
     const double s = mm.eos->entropy(mm.material.rho0, theta);
     const ModelSettings& ms = model.settings();
     const double element_bulk = body.strength && ms.bonded ? ms.element_bulk_coefficient * mm.bulk_modulus : 0.0;
-    const double F = equilibrium_stretch(mm, ms.pair, a, s, element_bulk);
+    // Lattice volume: an intact body's particles take their volume from the lattice, F^3 = J = 1.
+    const double F = body.strength && ms.lattice ? 1.0 : equilibrium_stretch(mm, ms.pair, a, s, element_bulk);
     const auto sites = generate_sites(body.geometry, mirrors.planes(), body.strength);
     BodyReport rep;
     rep.name = body.geometry.name;
