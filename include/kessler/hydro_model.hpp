@@ -97,6 +97,10 @@ struct ModelSettings {
   // A particle leaves the lattice (own F, contact with its neighbours) when an element of it
   // begins to fail; an eroded element releases at once.
   bool lattice = false;
+  // ... and its shock viscosity on each sub-element, a pressure
+  // q = -rho l (linear cs + quadratic l <-dJ/dt>) dJ/dt with l = 2h (about the cell edge).
+  double lattice_linear_viscosity = 0.1;
+  double lattice_quadratic_viscosity = 1.0;
   double element_bulk_coefficient = 100.0;
   // Selective mass scaling: the stretch inertia M = scale (3/5) m h0^2. The breathing mode is
   // sub-grid motion that carries no momentum; more inertia slows it without touching p.

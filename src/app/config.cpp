@@ -331,6 +331,10 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
                                         "or the report's tension-only penalty");
   ms.bonded = volume != "tension";
   ms.lattice = volume == "lattice";
+  ms.lattice_linear_viscosity = opt.nonnegative("kessler_lattice_viscosity_linear", ms.lattice_linear_viscosity, "",
+                                                "lattice volume: linear coefficient of the sub-element shock viscosity");
+  ms.lattice_quadratic_viscosity = opt.nonnegative("kessler_lattice_viscosity_quadratic", ms.lattice_quadratic_viscosity, "",
+                                                   "lattice volume: quadratic coefficient of the sub-element shock viscosity (compression)");
   {
     int size = 1;
     MPI_Comm_size(comm, &size);

@@ -624,9 +624,8 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     if (!intact_element(X, static_cast<std::size_t>(b))) return;  // its sub-elements hold no particle's volume
     const SubElementVolumes sv = sub_element_volumes(in.x);
     const ElementReference& ref = element_reference(view.h0[b]);
-    double q[9], images[9], share[9];
+    double q[9], images[9], share[9], rho[9], h[9], cs[9];
     std::array<Eigen::Vector3d, 9> v;
-    double rho_cs_h[9];
     for (int a = 0; a < 9; ++a) {
       const int k = in.nodes[a];
       const double* x = X + static_cast<std::size_t>(k) * state::block;
@@ -638,22 +637,33 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
         const double Q = reference_volume(view.h0[k]) * thermo_.pressure[k] + sums_[k].stretch_force / (3 * F * F);
         q[a] = Q / lattice_weight_[k];
       }
-      rho_cs_h[a] = thermo_.density[k] * thermo_.sound_speed[k] * side_[k].h;
+      rho[a] = thermo_.density[k];
+      h[a] = side_[k].h;
+      cs[a] = thermo_.sound_speed[k];
       share[a] = in.mass[a] * (a == element_body_centre ? 1.0 / 6.0 : 1.0 / 24.0);
     }
     for (int j = 0; j < element_sub_elements; ++j) {
       const int* face = element_face[j];
       const int nodes_j[5] = {face[0], face[1], face[2], face[3], element_body_centre};
       const double V0 = ref.sub_volume[j];
-      double rate = 0, pi = 0, viscous = 0, total_share = 0;
+      double rate = 0, pi = 0, rho_j = 0, h_j = 0, cs_j = 0, total_share = 0;
       for (int a : nodes_j) {
         rate += sv.gradient[j][a].dot(v[a]);
         pi += q[a];
-        viscous += share[a] * rho_cs_h[a];
+        rho_j += share[a] * rho[a];
+        h_j += share[a] * h[a];
+        cs_j += share[a] * cs[a];
         total_share += share[a];
       }
       rate /= V0;  // dJ^(j)/dt
-      const double p_v = -coef.bulk_viscosity * (viscous / total_share) * rate / 3.0;
+      rho_j /= total_share;
+      h_j /= total_share;
+      cs_j /= total_share;
+      // Shock viscosity: linear in the rate, and quadratic in compression (von Neumann-Richtmyer).
+      const double l = 2 * h_j;
+      const double p_v = -rho_j * l *
+                         (settings_.lattice_linear_viscosity * cs_j + settings_.lattice_quadratic_viscosity * l * std::max(-rate, 0.0)) *
+                         rate;
       pi = pi / V0 + p_v;
       for (int a : nodes_j) f.centre_force[a] += pi * sv.gradient[j][a];
       const double dissipation = -p_v * rate * V0;  // >= 0

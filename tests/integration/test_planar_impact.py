@@ -28,12 +28,26 @@ def shock(name, extra):
         up = -np.median(vz[(z0 > -0.08) & (z0 < -0.02)])
         front = z0[vz < -0.5 * up].min()  # Lagrangian position of the shock front
         behind = (z0 < -0.04) & (z0 > front + 0.06)
-        fronts.append((f["time_us"], front, up, f["pressure"][tg][behind].mean()))
-    (t1, z1, _, _), (t2, z2, up, P) = fronts[-3], fronts[-1]
+        p = f["pressure"][tg][behind]
+        fronts.append((f["time_us"], front, up, p.mean(), p.std() / p.mean()))
+    (t1, z1, _, _, _), (t2, z2, up, P, scatter) = fronts[-3], fronts[-1]
+    shock.scatter, shock.summary = scatter, kt.summary(out)
     return 10 * (z1 - z2) / (t2 - t1), up, P
 
 
+def step_record(name, s):
+    """The summary's stable-step record: every step set by one mode."""
+    modes = ["acoustic", "contact", "breathing", "element"]
+    c.check(f"{name}: every step set by one mode", sum(s[f"steps_limited_by_{m}"] for m in modes) == s["steps"],
+            ", ".join(f"{m} {s['steps_limited_by_' + m]}" for m in modes) + f" of {s['steps']}")
+
+
 Us, up, P = shock("planar", [])
+bonded = shock.summary
+step_record("bonded", bonded)
+c.check("bonded: the element penalty sets the step, far below the acoustic crossing",
+        bonded["steps_limited_by_element"] == bonded["steps"] and bonded["dt_over_acoustic_mean"] < 0.05,
+        f"dt / dt_acoustic {bonded['dt_over_acoustic_mean']:.4f}")
 c.check("particle velocity behind the shock 1.0 km/s (symmetric impact)", abs(up - 1.0) < 0.05, f"{up:.4f} km/s")
 c.check("shock speed within 5 % of 6.64 km/s", abs(Us / 6.64 - 1) <= 0.05, f"{Us:.3f} km/s")
 c.check("mean pressure behind the shock within 5 % of 17.95 GPa", abs(P / 17.95 - 1) <= 0.05, f"{P:.3f} GPa")
@@ -41,4 +55,20 @@ Us_lattice, _, P_lattice = shock("lattice", ["-flyer_strength", "false", "-targe
                                              "-ts_max_time", "0.75"])
 c.check("without elements the contact lattice's slower shock (below 6.1 km/s)", Us_lattice < 6.1,
         f"{Us_lattice:.3f} km/s, {P_lattice:.3f} GPa")
+# The lattice volume (docs/method.md §2a: the intact lattice sets its particles' volume, a shock
+# viscosity on its sub-elements) with a softer contact penalty between the bodies: the same
+# Hugoniot state, a smooth column behind the front, at a step near the acoustic crossing.
+Us_v, up_v, P_v = shock("lattice_volume", ["-kessler_element_volume", "lattice", "-kessler_stretch_inertia_scale", "16",
+                                           "-kessler_contact_stiffness", "10"])
+lattice = shock.summary
+c.check("lattice volume: shock speed within 5 % of 6.64 km/s", abs(Us_v / 6.64 - 1) <= 0.05, f"{Us_v:.3f} km/s")
+c.check("lattice volume: mean pressure behind the shock within 2 % of 17.95 GPa", abs(P_v / 17.95 - 1) <= 0.02, f"{P_v:.3f} GPa")
+c.check("lattice volume: pressure scatter behind the front below 10 %", shock.scatter < 0.10, f"{100 * shock.scatter:.1f} %")
+step_record("lattice volume", lattice)
+c.check("lattice volume: mean step at least 1/4 of the acoustic crossing", lattice["dt_over_acoustic_mean"] >= 0.25,
+        f"{lattice['dt_over_acoustic_mean']:.3f}")
+c.check("lattice volume: at least 10x fewer steps than the bonded model", 10 * lattice["steps"] <= bonded["steps"],
+        f"{lattice['steps']} against {bonded['steps']}")
+c.check("lattice volume: energy error below 1e-3", lattice["max_energy_error_relative"] < 1e-3,
+        f"{lattice['max_energy_error_relative']:.2e}")
 c.done()
