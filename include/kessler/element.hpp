@@ -71,6 +71,11 @@
 // that the one plastic strain per element cannot relax (4-10 % of the impact energy at the
 // foot of a Taylor rod, released later as spring-back).
 //
+// Centre tie (centre_tie = k > 0; the lattice volume, which has no penalty to hold the body
+// centre): W_tie = 1/2 (1 - d) k |x_8 - xbar|^2, xbar the mean of the 8 corners, added to
+// deviatoric_energy. Zero for linear fields, objective; without it the body centre sits in a
+// spring of stiffness K a / 36 (the corners' patch volumes) and resonates with shear waves.
+//
 // Cost (one call, 2-core EPYC, -O3 -march=x86-64-v2): ~270 ns centroid, ~540 ns full (~360 ns
 // full with -march=x86-64-v3, which element.cpp builds as a second version the loader picks on
 // processors that have it); no allocation.
@@ -161,7 +166,7 @@ ElementResult element_response(const ElementReference& ref, const std::array<Eig
                                const std::array<double, 9>& stretch, const std::array<double, 9>& mass,
                                const ElementInternal& internal, double mu, double K,
                                Quadrature quadrature = Quadrature::full, VolumeLaw law = VolumeLaw::tension,
-                               double hourglass_fraction = 0.1);
+                               double hourglass_fraction = 0.1, double centre_tie = 0);
 
 // F at one point of ElementReference (0..7 Gauss, ElementReference::centroid_point).
 Eigen::Matrix3d element_deformation_gradient(const ElementReference& ref,

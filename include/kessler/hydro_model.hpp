@@ -101,9 +101,13 @@ struct ModelSettings {
   // q = -rho l (linear cs + quadratic l <-dJ/dt>) dJ/dt with l = 2h (about the cell edge).
   double lattice_linear_viscosity = 0.1;
   double lattice_quadratic_viscosity = 1.0;
+  // ... and the tie of each body centre to its corners' mean, this times (K + 4/3 mu) a: the
+  // volumetric penalty that held it is gone (element.hpp, centre tie).
+  double lattice_centre_stiffness = 1.0;
   double element_bulk_coefficient = 100.0;
-  // Selective mass scaling: the stretch inertia M = scale (3/5) m h0^2. The breathing mode is
-  // sub-grid motion that carries no momentum; more inertia slows it without touching p.
+  // Selective mass scaling of the particles of bodies with strength: their stretch inertia
+  // M = scale (3/5) m h0^2. The breathing mode is sub-grid motion that carries no momentum; more
+  // inertia slows it without touching p. (Hydrodynamic bodies keep the sphere's M.)
   double stretch_inertia_scale = 1.0;
   double tangential_viscosity = 0.01;  // coefficient of the corner-centre tangential viscosity (as c0)
   Quadrature quadrature = Quadrature::full;
@@ -334,6 +338,8 @@ class HydroModel {
   };
   bool gather_element(const ParticleView& view, const double* X, std::size_t e, ElementInputs& in) const;
   ElementResult respond(const ParticleView& view, std::size_t e, const ElementInputs& in);
+  double centre_tie_stiffness(const MaterialModel& mm, double h0) const;
+  double inertia_scale(int flags) const { return flags & flag::strength ? settings_.stretch_inertia_scale : 1.0; }
   template <class Visit>
   void for_each_element(const ParticleView& view, const double* X, Visit&& visit);
   // Does a pair or an element act on a particle owned here? (Else only ghosts would get its forces.)
@@ -368,6 +374,7 @@ class HydroModel {
   std::vector<int> held_;                       // per particle: acting, uneroded elements that hold it
   std::vector<char> slaved_;                    // lattice volume: per particle, held by the intact lattice
   std::vector<double> lattice_weight_;          // ... and its Omega_i
+  std::vector<char> lattice_needed_;            // many ranks: particles whose pairs the lattice forces read
   std::vector<char> limbo_;                     // per body centre: eroded, acting (not yet released)
   std::vector<int> body_planes_;                // per body: the planes that cut it (bit k)
   std::vector<int> pairs_start_, pairs_of_;     // per particle: its listed pairs

@@ -13,6 +13,9 @@ struct PairCoefficients {
   double bulk_viscosity = 0.01;  // c1, particle bulk viscosity
   double conduction = 0.1;       // c2, numerical conduction
   double contact_stiffness = 100;// c3, penalty coefficient (calibrated default, method.md §10)
+  // c3 of the particles of bodies with strength (0: the same as contact_stiffness). A pair's
+  // stiffness is the series (or parallel) connection of its two particles' c3-scaled springs.
+  double contact_stiffness_strength = 0;
   double contact_xi = 0;         // xi, contact distance factor (0: touching-at-rest value)
   bool series = true;            // series (12e) or parallel (12f) penalty springs
   bool stiffening = true;        // penalty stiffness follows K(rho) of the particles

@@ -32,6 +32,7 @@ constexpr int on_plane_shift = 0;   // bits 0..5: particle lies on symmetry plan
 constexpr int on_plane_mask = 0x3f;
 constexpr int body_centre = 1 << 6; // BCC body-centre site (else corner)
 constexpr int has_element = 1 << 7; // body centre of an element (its 8 corners in `corners`)
+constexpr int strength = 1 << 8;    // of a body with strength elements (its contact coefficient)
 }  // namespace flag
 
 constexpr double pi = 3.14159265358979323846;

@@ -331,20 +331,19 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
                                         "or the report's tension-only penalty");
   ms.bonded = volume != "tension";
   ms.lattice = volume == "lattice";
+  ms.pair.contact_stiffness_strength =
+      opt.positive("kessler_contact_stiffness_strength", ms.lattice ? 10.0 : ms.pair.contact_stiffness, "",
+                   "c3 of the particles of bodies with strength (default: 10 with the lattice volume, else -kessler_contact_stiffness)");
+  ms.lattice_centre_stiffness = opt.nonnegative("kessler_lattice_centre_stiffness", ms.lattice_centre_stiffness, "",
+                                                "lattice volume: tie of each body centre to its corners' mean, in (K + 4/3 mu) a");
   ms.lattice_linear_viscosity = opt.nonnegative("kessler_lattice_viscosity_linear", ms.lattice_linear_viscosity, "",
                                                 "lattice volume: linear coefficient of the sub-element shock viscosity");
   ms.lattice_quadratic_viscosity = opt.nonnegative("kessler_lattice_viscosity_quadratic", ms.lattice_quadratic_viscosity, "",
                                                    "lattice volume: quadratic coefficient of the sub-element shock viscosity (compression)");
-  {
-    int size = 1;
-    MPI_Comm_size(comm, &size);
-    if (ms.lattice && size > 1)
-      throw InputError("-kessler_element_volume lattice runs on one rank so far (this run has " + std::to_string(size) + ")");
-  }
   ms.element_bulk_coefficient = opt.positive("kessler_element_bulk_coefficient", ms.bonded ? 100.0 : 1.0, "",
                                              "modulus of the element volumetric term as a multiple of the material's K0 (report: 1)");
-  ms.stretch_inertia_scale = opt.positive("kessler_stretch_inertia_scale", 1.0, "",
-                                          "stretch inertia M as a multiple of (3/5) m h0^2 (mass scaling of the breathing mode)");
+  ms.stretch_inertia_scale = opt.positive("kessler_stretch_inertia_scale", ms.lattice ? 16.0 : 1.0, "",
+                                          "stretch inertia M of the particles of bodies with strength, a multiple of (3/5) m h0^2 (mass scaling of the breathing mode; default 16 with the lattice volume, else 1)");
   ms.tangential_viscosity = opt.nonnegative("kessler_tangential_viscosity", ms.pair.viscosity, "",
                                             "tangential viscosity between corner and body-centre particles of intact elements (default: c0)");
   {

@@ -350,7 +350,7 @@ __attribute__((always_inline)) inline ElementResult response(const ElementRefere
                                                              const std::array<double, 9>& mass,
                                                              const ElementInternal& internal, double mu, double K,
                                                              Quadrature quadrature, VolumeLaw law,
-                                                             double hourglass_fraction) {
+                                                             double hourglass_fraction, double centre_tie) {
   ElementResult out;
   double v[8][3], c[8][3];
   relative_corners(x, v);
@@ -388,6 +388,18 @@ __attribute__((always_inline)) inline ElementResult response(const ElementRefere
     out.mean_deviatoric_stress = out.deviatoric_stress;
   }
   from_modes(gc);
+
+  // Centre tie, W = 1/2 (1 - d) k |x_8 - xbar|^2 (xbar the corners' mean, where the trilinear
+  // map puts the body centre): zero for every linear field, counted with the deviatoric term.
+  if (centre_tie > 0) {
+    double mean[3] = {0, 0, 0};  // xbar - x_8
+    for (int a = 0; a < 8; ++a)
+      for (int i = 0; i < 3; ++i) mean[i] += 0.125 * v[a][i];
+    const double k = centre_tie * (1.0 - internal.d);
+    out.deviatoric_energy += 0.5 * k * (mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]);
+    for (int a = 0; a < 8; ++a)
+      for (int i = 0; i < 3; ++i) gc[a][i] += 0.125 * k * mean[i];
+  }
 
   // Volumetric term, W_j = 1/2 V0_j K [(1 - D) <r_j>^2 (+ <-r_j>^2 two-sided)],
   // r_j = V_j/V0_j - theta_j, theta_j = sum_k w_k F_k^3 / sum_k w_k with the mass shares
@@ -440,10 +452,10 @@ __attribute__((target_clones("arch=x86-64-v3", "default")))
 ElementResult element_response(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x,
                                const std::array<double, 9>& stretch, const std::array<double, 9>& mass,
                                const ElementInternal& internal, double mu, double K,
-                               Quadrature quadrature, VolumeLaw law, double hourglass_fraction) {
+                               Quadrature quadrature, VolumeLaw law, double hourglass_fraction, double centre_tie) {
   if (ref.cubic_scale != 0)
-    return response<true>(ref, x, stretch, mass, internal, mu, K, quadrature, law, hourglass_fraction);
-  return response<false>(ref, x, stretch, mass, internal, mu, K, quadrature, law, hourglass_fraction);
+    return response<true>(ref, x, stretch, mass, internal, mu, K, quadrature, law, hourglass_fraction, centre_tie);
+  return response<false>(ref, x, stretch, mass, internal, mu, K, quadrature, law, hourglass_fraction, centre_tie);
 }
 
 }  // namespace kessler

@@ -23,7 +23,11 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
   PhaseScope phase(observer_, Phase::element_update);
   // Lattice volume: the held particles' stretches back onto the lattice's volume (the step's
   // integration of F^3 = J_i leaves an error of the integrator's order), before anything reads them.
-  if (settings_.lattice && list_valid_) reset_lattice_stretches(view, X);
+  // (After a re-indexing the list, the id map and the lattice marks are rebuilt first.)
+  if (settings_.lattice) {
+    if (!list_valid_ && !prepare(view, X)) return out;
+    reset_lattice_stretches(view, X);
+  }
   if (!any_strength) return out;
   // Thermo (pressure, temperature) and the id map. A state in numerical trouble is left as it
   // is: the next evaluation reports it.
@@ -64,6 +68,18 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       if (!element_acts(view, X, e, &nodes)) continue;
       if (acts_on_owned(view, nodes))
         for (int k : nodes) near[k] = 1;
+    }
+    if (settings_.lattice) {
+      // An element that begins to fail frees its particles, and whether their pairs open
+      // depends on whether the partners are still held: the elements of those partners too.
+      std::vector<char> partners = near;
+      const std::size_t listed = list_.real_pairs().size() + list_.ghost_pairs().size();
+      for (std::size_t p = 0; p < listed; ++p) {
+        const ListedPair q = listed_pair(p);
+        if (near[q.i]) partners[q.partner] = 1;
+        if (near[q.partner]) partners[q.i] = 1;
+      }
+      near.swap(partners);
     }
   }
   ElementUpdate ghost_tally;  // the elements of ghost body centres

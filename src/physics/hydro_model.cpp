@@ -118,6 +118,12 @@ bool HydroModel::evaluate_thermo(const ParticleView& view, const double* X) {
                         rho * cs * th.cv * area,
                         th.theta,
                         contact_modulus(mm.bulk_modulus, mm.modulus_exponent, h0, F, settings_.pair.stiffening)};
+    if (settings_.pair.contact_stiffness_strength > 0 && (view.flags[i] & flag::strength)) {
+      // A particle of a body with strength: its half of a contact spring takes that body's c3.
+      const double r = settings_.pair.contact_stiffness_strength / settings_.pair.contact_stiffness;
+      side_[i].modulus.a *= r;
+      side_[i].modulus.da_dF *= r;
+    }
     if (clean) {
       thermo_inputs_[2 * i] = F;
       thermo_inputs_[2 * i + 1] = x[state::entropy];
@@ -363,6 +369,17 @@ void HydroModel::mark_lattice(const ParticleView& view, const double* X) {
     }
   }
   for (std::size_t k = 0; k < n_real_; ++k) slaved_[k] = all[k] > 0 && all[k] == intact[k];
+  // Many ranks: an owned particle's lattice forces read Q_i of every particle of its elements,
+  // ghosts too, and Q_i holds the pairs' force on the stretch: their pairs are needed whole.
+  lattice_needed_.clear();
+  if (!view.owned) return;
+  lattice_needed_.assign(n_real_, 0);
+  std::array<int, 9> nodes;
+  for (std::size_t e = 0; e < n_real_; ++e) {
+    if (view.owned[e]) lattice_needed_[e] = 1;
+    if (!element_acts(view, X, e, &nodes) || !acts_on_owned(view, nodes)) continue;
+    for (int k : nodes) lattice_needed_[k] = 1;
+  }
 }
 
 void HydroModel::reset_lattice_stretches(const ParticleView& view, double* X) {
@@ -415,7 +432,8 @@ void HydroModel::for_each_pair(const ParticleView& view, Visit&& visit) const {
   auto sweep = [&](const std::vector<std::array<int, 2>>& pairs, const std::vector<char>& bound, bool real) {
     for (std::size_t q = 0; q < pairs.size(); ++q) {
       const int i = pairs[q][0], j = pairs[q][1];
-      if (!acts_on_owned(view, i, j, real)) continue;
+      if (lattice_needed_.empty() ? !acts_on_owned(view, i, j, real) : !(lattice_needed_[i] || (real && lattice_needed_[j])))
+        continue;
       if (pair_interaction(V3(&xyz_[3 * i]), V3(&xyz_[3 * j]), V3(&vel_[3 * i]), V3(&vel_[3 * j]), side_[i], side_[j],
                            settings_.pair, r, !bound[q]))
         visit(i, j, r, real);
@@ -449,13 +467,19 @@ bool HydroModel::gather_element(const ParticleView& view, const double* X, std::
   return true;
 }
 
+// Lattice volume: the body centre's tie to its corners, lattice_centre_stiffness (K + 4/3 mu) a.
+double HydroModel::centre_tie_stiffness(const MaterialModel& mm, double h0) const {
+  return settings_.lattice_centre_stiffness * (mm.bulk_modulus + 4.0 / 3.0 * mm.shear_modulus) * h0 / reference_radius(1.0);
+}
+
 ElementResult HydroModel::respond(const ParticleView& view, std::size_t e, const ElementInputs& in) {
   const MaterialModel& mm = materials_[view.material[e]];
   // Lattice volume: no volumetric term in the element (the lattice carries it through J_i).
   const double K = settings_.lattice ? 0.0 : settings_.element_bulk_coefficient * mm.bulk_modulus;
   return element_response(element_reference(view.h0[e]), in.x, in.stretch, in.mass, in.internal, mm.shear_modulus, K,
                           settings_.quadrature,
-                          settings_.bonded ? VolumeLaw::two_sided : VolumeLaw::tension, settings_.hourglass_fraction);
+                          settings_.bonded ? VolumeLaw::two_sided : VolumeLaw::tension, settings_.hourglass_fraction,
+                          settings_.lattice ? centre_tie_stiffness(mm, view.h0[e]) : 0.0);
 }
 
 // Every acting element of the particles here with an owned particle: visit(inputs, forces),
@@ -574,6 +598,11 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
       ParticleSums& sk = sums_[nodes[a]];
       sk.element_stiffness += images[a] * Kv * edge * (centre ? 4.0 : 0.5);
       sk.stretch_stiffness += images[a] * Kv * edge * edge * edge * (centre ? 9.0 / 4.0 : 9.0 / 128.0);
+    }
+    if (settings_.lattice) {
+      // The centre tie: k on the body centre, k/64 on each corner.
+      const double tie = centre_tie_stiffness(mm, view.h0[nodes[8]]);
+      for (int a = 0; a < 9; ++a) sums_[nodes[a]].element_stiffness += images[a] * tie * (a == element_body_centre ? 1.0 : 1.0 / 64.0);
     }
     // Tangential viscosity between each corner and the body centre (method.md §6), the pair
     // viscosity's counterpart for the relative motion the contacts do not damp. A corner on a
@@ -703,7 +732,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     double* f = Xdot + i * state::block;
     const ParticleSums& sum = sums_[i];
     const double m = view.mass[i], h0 = view.h0[i];
-    const double V0 = reference_volume(h0), M = settings_.stretch_inertia_scale * stretch_inertia(m, h0);
+    const double V0 = reference_volume(h0), M = inertia_scale(view.flags[i]) * stretch_inertia(m, h0);
     const double F = x[state::stretch], H = x[state::H];
     const double rho = thermo_.density[i], cs = thermo_.sound_speed[i], P = thermo_.pressure[i];
     const double theta = thermo_.temperature[i];
@@ -743,6 +772,8 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     if (ksum > 0) mode.time[static_cast<int>(StepMode::contact)] = 0.5 / std::sqrt(4.0 / 3.0 * ksum / m);
     const double k_stretch = 9.0 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0;
     if (!slaved) mode.time[static_cast<int>(StepMode::breathing)] = 0.5 / std::sqrt(k_stretch / M);
+    if (slaved && sum.element_stiffness > 0)
+      mode.time[static_cast<int>(StepMode::element)] = 0.5 / std::sqrt(sum.element_stiffness / m);
     if (sum.in_element != 0 && !slaved)
       mode.time[static_cast<int>(StepMode::element)] =
           0.5 / std::sqrt(4.0 / 3.0 * sum.element_stiffness / m + (k_stretch + sum.stretch_stiffness) / M);
@@ -780,7 +811,7 @@ EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
     b.particles++;
     const double* x = X + i * state::block;
     const double w = mirrors_.multiplicity(view.flags[i]);
-    const double m = view.mass[i], M = settings_.stretch_inertia_scale * stretch_inertia(m, view.h0[i]);
+    const double m = view.mass[i], M = inertia_scale(view.flags[i]) * stretch_inertia(m, view.h0[i]);
     const double p2 = x[state::p] * x[state::p] + x[state::p + 1] * x[state::p + 1] + x[state::p + 2] * x[state::p + 2];
     b.kinetic += w * (0.5 * p2 / m + 0.5 * x[state::H] * x[state::H] / M);
     b.internal += w * m * thermo_.specific_energy[i];

@@ -120,7 +120,7 @@ ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroMode
       set.h0.push_back(h0);
       set.material.push_back(body.material);
       set.body.push_back(static_cast<int>(b));
-      set.flags.push_back(on_plane | (site.body_centre ? flag::body_centre : 0));
+      set.flags.push_back(on_plane | (site.body_centre ? flag::body_centre : 0) | (body.strength ? flag::strength : 0));
       set.corners.insert(set.corners.end(), 8, -1);
       if (site.body_centre) centres.emplace_back(set.size() - 1, site.cell);
       else corner_id[site.cell] = next_id;

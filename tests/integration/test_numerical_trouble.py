@@ -19,7 +19,7 @@ cases = {
                                  r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(-kessler_dt_fixed 0.01 us\) is unstable for rk 2a"),
     # rk 2a at five times its step on bonded elements: the stretch oscillation grows and the
     # energy error passes the limit (0.1 of the initial kinetic energy) before anything else.
-    "energy_growth": (["-left_strength", "-right_strength", "-kessler_cfl", "1.5"],
+    "energy_growth": (["-left_strength", "-right_strength", "-kessler_element_volume", "bonded", "-kessler_cfl", "1.5"],
                       r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(dt [0-9.e-]+ us, -kessler_cfl 1.5\) is unstable for rk 2a"),
     # The energy error is checked at the end of the run too, not only at history lines: one
     # huge step ends the run at step 1, before the first checked line (exit 0 before); and a

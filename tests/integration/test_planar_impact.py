@@ -42,7 +42,7 @@ def step_record(name, s):
             ", ".join(f"{m} {s['steps_limited_by_' + m]}" for m in modes) + f" of {s['steps']}")
 
 
-Us, up, P = shock("planar", [])
+Us, up, P = shock("planar", ["-kessler_element_volume", "bonded"])
 bonded = shock.summary
 step_record("bonded", bonded)
 c.check("bonded: the element penalty sets the step, far below the acoustic crossing",
@@ -56,10 +56,9 @@ Us_lattice, _, P_lattice = shock("lattice", ["-flyer_strength", "false", "-targe
 c.check("without elements the contact lattice's slower shock (below 6.1 km/s)", Us_lattice < 6.1,
         f"{Us_lattice:.3f} km/s, {P_lattice:.3f} GPa")
 # The lattice volume (docs/method.md §2a: the intact lattice sets its particles' volume, a shock
-# viscosity on its sub-elements) with a softer contact penalty between the bodies: the same
+# viscosity on its sub-elements, c3 = 10 for bodies with strength): the same
 # Hugoniot state, a smooth column behind the front, at a step near the acoustic crossing.
-Us_v, up_v, P_v = shock("lattice_volume", ["-kessler_element_volume", "lattice", "-kessler_stretch_inertia_scale", "16",
-                                           "-kessler_contact_stiffness", "10"])
+Us_v, up_v, P_v = shock("lattice_volume", ["-kessler_element_volume", "lattice"])
 lattice = shock.summary
 c.check("lattice volume: shock speed within 5 % of 6.64 km/s", abs(Us_v / 6.64 - 1) <= 0.05, f"{Us_v:.3f} km/s")
 c.check("lattice volume: mean pressure behind the shock within 2 % of 17.95 GPa", abs(P_v / 17.95 - 1) <= 0.02, f"{P_v:.3f} GPa")

@@ -10,7 +10,10 @@ in grace after 0.2 us).
   (with a message) a torn one, and ends as the uninterrupted run.
 - Bad restart input (no such file, a truncated file, an HDF5 file that is not a checkpoint,
   a checkpoint of another scene) stops with exit code 2 and a message naming the problem, and
-  leaves the output directory as it was."""
+  leaves the output directory as it was.
+These run the bonded model, whose erosion leaves pairs in grace by 0.2 us; the lattice volume
+(-kessler_element_volume lattice) is checked too: stopped at 0.32 us and restarted, it ends bit
+for bit as its uninterrupted run."""
 import filecmp
 import glob
 import os
@@ -26,6 +29,7 @@ import kessler_testlib as kt
 k = kt.parse_args()
 c = kt.Checks("restart")
 base = k.opts("oblique_small") + ["-ts_max_time", "0.4", "-kessler_output_interval", "0.1"]
+lattice_base = base + ["-kessler_element_volume", "lattice"]
 ckpt = ["-kessler_checkpoint_interval", "0.07"]
 
 
@@ -58,6 +62,15 @@ c.check("restart: history.csv identical to the uninterrupted run's",
         filecmp.cmp(os.path.join(whole, "history.csv"), os.path.join(part, "history.csv"), shallow=False), "")
 c.check("restart: final state bit for bit", same_state(whole, part), "")
 c.check("restart: the same particle outputs", frame_times(part) == frame_times(whole), str(frame_times(part)))
+
+# The lattice volume: the same restart, bit for bit.
+lwhole, _ = k.run("lattice_whole", lattice_base + ckpt)
+lpart, _ = k.run("lattice_part", lattice_base + ckpt + ["-ts_max_time", "0.32"])
+_, log = k.run("lattice_part", lattice_base + ckpt + ["-kessler_restart", lpart], fresh=False)
+c.check("lattice volume: restarted from the latest checkpoint", "t = 0.28" in log, log.splitlines()[0] if log else "")
+c.check("lattice volume: history.csv identical to the uninterrupted run's",
+        filecmp.cmp(os.path.join(lwhole, "history.csv"), os.path.join(lpart, "history.csv"), shallow=False), "")
+c.check("lattice volume: final state bit for bit", same_state(lwhole, lpart), "")
 
 # Killed (SIGKILL) after its third checkpoint; a torn checkpoint is left beside it.
 killed = os.path.join(k.workdir, "killed")

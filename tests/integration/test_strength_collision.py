@@ -6,7 +6,9 @@ rk 4 at -kessler_cfl 1.5, the fast choice for strength scenes (the bonded elemen
 oscillation sets the step, and rk 4 is stable on it to omega dt = 2.8, rk 2a only to about 0.2
 with the report's damping), must be stable and conserve energy as well, and land near rk 5dp:
 its five times larger steps apply the once-per-step plastic flow less often, which is the
-price stated in the README (measured +4 % plastic work)."""
+price stated in the README (measured +4 % plastic work). Those three run the bonded model
+(the default, -kessler_element_volume bonded); the lattice volume runs under rk 2a and rk 5dp with
+the same conservation checks."""
 import numpy as np
 
 import kessler_testlib as kt
@@ -14,8 +16,12 @@ import kessler_testlib as kt
 k = kt.parse_args()
 c = kt.Checks("strength collision")
 runs = {}
-for name, ts, bound in (("rk2a", ["-ts_type", "rk", "-ts_rk_type", "2a"], 1e-3), ("rk5dp", ["-ts_type", "rk", "-ts_rk_type", "5dp"], 1e-4),
-                        ("rk4_cfl1.5", ["-ts_type", "rk", "-ts_rk_type", "4", "-kessler_cfl", "1.5"], 1e-3)):
+bonded = ["-kessler_element_volume", "bonded"]
+for name, ts, bound in (("rk2a", bonded + ["-ts_type", "rk", "-ts_rk_type", "2a"], 1e-3),
+                        ("rk5dp", bonded + ["-ts_type", "rk", "-ts_rk_type", "5dp"], 1e-4),
+                        ("rk4_cfl1.5", bonded + ["-ts_type", "rk", "-ts_rk_type", "4", "-kessler_cfl", "1.5"], 1e-3),
+                        ("lattice_rk2a", ["-kessler_element_volume", "lattice", "-ts_type", "rk", "-ts_rk_type", "2a"], 1e-3),
+                        ("lattice_rk5dp", ["-kessler_element_volume", "lattice", "-ts_type", "rk", "-ts_rk_type", "5dp"], 1e-4)):
     out, log = k.run(name, k.opts("collision") + ts + ["-left_strength", "-right_strength", "-ts_max_time", "0.3",
                                                       "-kessler_history_interval", "1"])
     h = kt.history(out)

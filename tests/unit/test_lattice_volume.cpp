@@ -69,6 +69,45 @@ TEST(LatticeVolume, SubElementVolumeGradientsMatchFiniteDifferences) {
   }
 }
 
+// The body centre's tie to its corners' mean: no energy for a linear field (patch test), and
+// its force is the gradient of its energy (finite differences), with the damage scaling it.
+TEST(LatticeVolume, CentreTieIsZeroForLinearFieldsAndItsForceIsItsGradient) {
+  const double a = 0.05, tie = 3.0;
+  const ElementReference ref = make_element_reference(cube_element_positions(Eigen::Vector3d::Zero(), a));
+  const std::array<double, 9> F{1, 1, 1, 1, 1, 1, 1, 1, 1}, m{1, 1, 1, 1, 1, 1, 1, 1, 1};
+  Eigen::Matrix3d A;
+  A << 1.02, 0.01, -0.03, 0.005, 0.97, 0.02, 0.01, -0.015, 1.01;
+  std::array<Eigen::Vector3d, 9> x = cube_element_positions(Eigen::Vector3d::Zero(), a);
+  for (auto& p : x) p = A * p + Eigen::Vector3d(0.3, -0.1, 0.2);
+  const ElementInternal intact;
+  const double plain = element_response(ref, x, F, m, intact, 1.0, 0.0).deviatoric_energy;
+  EXPECT_NEAR(element_response(ref, x, F, m, intact, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie).deviatoric_energy,
+              plain, 1e-15);
+  // Move the body centre off the corners' mean: the tie's energy 1/2 (1 - d) k |offset|^2.
+  ElementInternal damaged;
+  damaged.d = 0.25;
+  const Eigen::Vector3d offset(0.002, -0.001, 0.0015);
+  x[element_body_centre] += offset;
+  const double with_tie =
+      element_response(ref, x, F, m, damaged, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie).deviatoric_energy;
+  const double without = element_response(ref, x, F, m, damaged, 1.0, 0.0).deviatoric_energy;
+  EXPECT_NEAR(with_tie - without, 0.5 * 0.75 * tie * offset.squaredNorm(), 1e-15);
+  const ElementResult r = element_response(ref, x, F, m, damaged, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie);
+  const double h = 1e-7;
+  for (int node = 0; node < 9; ++node)
+    for (int d = 0; d < 3; ++d) {
+      std::array<Eigen::Vector3d, 9> xp = x, xm = x;
+      xp[node][d] += h;
+      xm[node][d] -= h;
+      const double fd = (element_response(ref, xp, F, m, damaged, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie)
+                             .deviatoric_energy -
+                         element_response(ref, xm, F, m, damaged, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie)
+                             .deviatoric_energy) /
+                        (2 * h);
+      EXPECT_NEAR(-r.centre_force[node][d], fd, 1e-7 * std::abs(fd) + 1e-12) << "node " << node << " axis " << d;
+    }
+}
+
 // A copper sphere pressed into an aluminium plate, both with lattice-volume elements,
 // jostled, squeezed, heated and moving; and the plate's elements opened by a stretch.
 struct Scene {
