@@ -177,7 +177,10 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
                                       in.internal.d, Y);
       }
       if (flow.yielded) {
-        next.plastic_strain += flow.plastic_strain_increment;
+        // Symmetric to the last bit, as it is written back: the response evaluated with it below
+        // is kept for the next evaluation, whose gathered Ep must be the same matrix.
+        const Eigen::Matrix3d E = next.plastic_strain + flow.plastic_strain_increment;
+        next.plastic_strain = 0.5 * (E + E.transpose());
         s[state::effective_plastic_strain] = eps_p + flow.effective_plastic_strain_increment;
       }
     }
