@@ -5,7 +5,8 @@
   and 3 ranks: the same particle count, failures, erosions and pairs in grace at every history
   line; total mass to round-off; total energy and momentum within 1e-10 relative; final
   positions (matched by id) within 1e-9 of the body size.
-- The same oblique impact with the bonded model on 1 and 2 ranks: the same checks.
+- The same oblique impact with the lattice volume on 1 and 2 ranks, and its collision shuffled
+  on 2 ranks: the same checks.
 - Rebalancing mid-run (METIS every 100 steps) changes nothing but the timing: the same checks.
 - Migration under stress: two strength blocks colliding at 10 km/s, their cells dealt to the
   ranks at random every 5 steps (-kessler_partition shuffle), so that every particle changes
@@ -81,13 +82,19 @@ for n in (2, 3):
             f"{s['halo_builds']:g} halo builds, {s['migrated_particles']:g} particles migrated")
     agree(f"{n} ranks", one, out, oblique_size)
 
-# The bonded model (-kessler_element_volume bonded): the same checks.
-bonded = oblique + ["-kessler_element_volume", "bonded"]
-one_b, _ = k.run("oblique_bonded_1", bonded)
-hb = kt.history(one_b)
-c.check("bonded: the scene fails and erodes elements", hb["eroded"][-1] > 10, f"eroded {hb['eroded'][-1]:g}")
-out, _ = k.run("oblique_bonded_2", bonded, mpi=2)
-agree("bonded, 2 ranks", one_b, out, oblique_size)
+# The lattice volume (-kessler_element_volume lattice): the pairs of the ghosts in an owned
+# particle's elements enter its forces through their volumes; the same checks, and the
+# shuffled collision (a cached element response must be the one its stored state gives).
+lattice = oblique + ["-kessler_element_volume", "lattice"]
+one_l, _ = k.run("oblique_lattice_1", lattice)
+hl = kt.history(one_l)
+c.check("lattice volume: the scene fails and erodes elements", hl["eroded"][-1] > 10, f"eroded {hl['eroded'][-1]:g}")
+out, _ = k.run("oblique_lattice_2", lattice, mpi=2)
+agree("lattice volume, 2 ranks", one_l, out, oblique_size)
+one_lc, _ = k.run("collision_lattice_1", collision + ["-kessler_element_volume", "lattice"])
+out, _ = k.run("collision_lattice_2", collision + ["-kessler_element_volume", "lattice", "-kessler_partition", "shuffle",
+                                                   "-kessler_balance_interval", "5"], mpi=2)
+agree("lattice volume, shuffled on 2 ranks", one_lc, out, collision_size)
 
 # Rebalancing mid-run.
 out, log = k.run("oblique_2_rebalanced", oblique + ["-kessler_balance_interval", "100"], mpi=2)

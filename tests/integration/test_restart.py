@@ -11,9 +11,9 @@ in grace after 0.2 us).
 - Bad restart input (no such file, a truncated file, an HDF5 file that is not a checkpoint,
   a checkpoint of another scene) stops with exit code 2 and a message naming the problem, and
   leaves the output directory as it was.
-These run the bonded model (-kessler_element_volume bonded), whose erosion leaves pairs in grace
-by 0.2 us; the default lattice volume is checked too: stopped at 0.32 us and restarted, it ends
-bit for bit as its uninterrupted run."""
+These run the default bonded model, whose erosion leaves pairs in grace by 0.2 us; the lattice
+volume (-kessler_element_volume lattice) is checked too: stopped at 0.32 us and restarted, it
+ends bit for bit as its uninterrupted run."""
 import filecmp
 import glob
 import os
@@ -28,8 +28,8 @@ import kessler_testlib as kt
 
 k = kt.parse_args()
 c = kt.Checks("restart")
-lattice_base = k.opts("oblique_small") + ["-ts_max_time", "0.4", "-kessler_output_interval", "0.1"]
-base = lattice_base + ["-kessler_element_volume", "bonded"]
+base = k.opts("oblique_small") + ["-ts_max_time", "0.4", "-kessler_output_interval", "0.1"]
+lattice_base = base + ["-kessler_element_volume", "lattice"]
 ckpt = ["-kessler_checkpoint_interval", "0.07"]
 
 
@@ -63,7 +63,7 @@ c.check("restart: history.csv identical to the uninterrupted run's",
 c.check("restart: final state bit for bit", same_state(whole, part), "")
 c.check("restart: the same particle outputs", frame_times(part) == frame_times(whole), str(frame_times(part)))
 
-# The default model (lattice volume): the same restart, bit for bit.
+# The lattice volume: the same restart, bit for bit.
 lwhole, _ = k.run("lattice_whole", lattice_base + ckpt)
 lpart, _ = k.run("lattice_part", lattice_base + ckpt + ["-ts_max_time", "0.32"])
 _, log = k.run("lattice_part", lattice_base + ckpt + ["-kessler_restart", lpart], fresh=False)
