@@ -4,8 +4,8 @@
   /usr/bin/python3 tools/speed_accuracy.py [--exe build/kessler] [--out speed_accuracy]
          [--set NAME="OPTIONS" ...] [--only NAME,...] [--problems planar,collision,default]
 
-The sets named "bonded ..." run the bonded volumetric penalty (the model before the lattice
-volume); "lattice ..." the default lattice volume (docs/method.md §2a), "c3=100" with the
+The sets named "bonded ..." run the default bonded volumetric penalty; "lattice ..." the lattice
+volume (docs/method.md §2a), "c3=100" with the
 bonded model's contact coefficient for bodies with strength, "M" without the stretch's mass
 scaling. Each option set runs on each problem (one kessler process at a time); the CSV has one row per
 (set, problem): steps, wall time, steps per simulated us, the mean dt / dt_acoustic, the error
@@ -33,16 +33,16 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(ROOT, "tests", "integration"))
 import kessler_testlib as kt  # noqa: E402
 
-BONDED = "-kessler_element_volume bonded"
+LATTICE = "-kessler_element_volume lattice"
 SETS = {
-    "bonded": BONDED,
-    "bonded rk4 cfl1.5": BONDED + " -ts_rk_type 4 -kessler_cfl 1.5",
-    "bonded inertia16": BONDED + " -kessler_stretch_inertia_scale 16",
-    "lattice c3=100 M": "-kessler_contact_stiffness_strength 100 -kessler_stretch_inertia_scale 1",
-    "lattice c3=100": "-kessler_contact_stiffness_strength 100",
-    "lattice": "",
-    "lattice cfl0.5": "-kessler_cfl 0.5",
-    "lattice rk4 cfl1": "-ts_rk_type 4 -kessler_cfl 1.0",
+    "bonded": "",
+    "bonded rk4 cfl1.5": "-ts_rk_type 4 -kessler_cfl 1.5",
+    "bonded inertia16": "-kessler_stretch_inertia_scale 16",
+    "lattice c3=100 M": LATTICE + " -kessler_contact_stiffness_strength 100 -kessler_stretch_inertia_scale 1",
+    "lattice c3=100": LATTICE + " -kessler_contact_stiffness_strength 100",
+    "lattice": LATTICE,
+    "lattice cfl0.5": LATTICE + " -kessler_cfl 0.5",
+    "lattice rk4 cfl1": LATTICE + " -ts_rk_type 4 -kessler_cfl 1.0",
 }
 
 
