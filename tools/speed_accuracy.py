@@ -48,19 +48,7 @@ SETS = {
 
 def planar_error(out):
     """Shock speed and pressure behind the front, as tests/integration/test_planar_impact.py."""
-    fs = kt.frames(out)
-    f0 = kt.by_id(kt.frame(out, fs[0]))
-    fronts = []
-    for g in fs[1:]:
-        f = kt.by_id(kt.frame(out, g))
-        tg = f["body"] == 1
-        z0, vz = f0["position"][tg, 2], f["velocity"][tg, 2]
-        up = -np.median(vz[(z0 > -0.08) & (z0 < -0.02)])
-        front = z0[vz < -0.5 * up].min()
-        behind = (z0 < -0.04) & (z0 > front + 0.06)
-        fronts.append((f["time_us"], front, f["pressure"][tg][behind].mean()))
-    (t1, z1, _), (t2, z2, P) = fronts[-3], fronts[-1]
-    Us = 10 * (z1 - z2) / (t2 - t1)
+    Us, _, P, _ = kt.planar_shock(out)
     return max(abs(Us / 6.64 - 1), abs(P / 17.95 - 1)), f"Us {Us:.3f} km/s, P {P:.2f} GPa"
 
 

@@ -100,3 +100,23 @@ def parse_args():
     ap.add_argument("--workdir", required=True)
     a = ap.parse_args()
     return Kessler(a.kessler, a.runs, a.workdir)
+
+
+def planar_shock(out):
+    """The planar impact's shock (runs/planar_impact.opts, output every 0.25 us): shock speed
+    (km/s) from the Lagrangian front positions of the last frames, particle velocity, mean
+    pressure behind the front (GPa) and its relative rms scatter."""
+    fs = frames(out)
+    f0 = by_id(frame(out, fs[0]))
+    fronts = []
+    for g in fs[1:]:
+        f = by_id(frame(out, g))
+        tg = f["body"] == 1
+        z0, vz = f0["position"][tg, 2], f["velocity"][tg, 2]
+        up = -np.median(vz[(z0 > -0.08) & (z0 < -0.02)])
+        front = z0[vz < -0.5 * up].min()  # Lagrangian position of the shock front
+        behind = (z0 < -0.04) & (z0 > front + 0.06)
+        p = f["pressure"][tg][behind]
+        fronts.append((f["time_us"], front, up, p.mean(), p.std() / p.mean()))
+    (t1, z1, _, _, _), (t2, z2, up, P, scatter) = fronts[-3], fronts[-1]
+    return 10 * (z1 - z2) / (t2 - t1), up, P, scatter

@@ -18,21 +18,9 @@ c = kt.Checks("planar impact")
 
 def shock(name, extra):
     out, _ = k.run(name, k.opts("planar_impact") + ["-kessler_output_interval", "0.25"] + extra)
-    fs = kt.frames(out)
-    f0 = kt.by_id(kt.frame(out, fs[0]))
-    fronts = []
-    for g in fs[1:]:
-        f = kt.by_id(kt.frame(out, g))
-        tg = f["body"] == 1
-        z0, vz = f0["position"][tg, 2], f["velocity"][tg, 2]
-        up = -np.median(vz[(z0 > -0.08) & (z0 < -0.02)])
-        front = z0[vz < -0.5 * up].min()  # Lagrangian position of the shock front
-        behind = (z0 < -0.04) & (z0 > front + 0.06)
-        p = f["pressure"][tg][behind]
-        fronts.append((f["time_us"], front, up, p.mean(), p.std() / p.mean()))
-    (t1, z1, _, _, _), (t2, z2, up, P, scatter) = fronts[-3], fronts[-1]
-    shock.scatter, shock.summary = scatter, kt.summary(out)
-    return 10 * (z1 - z2) / (t2 - t1), up, P
+    Us, up, P, shock.scatter = kt.planar_shock(out)
+    shock.summary = kt.summary(out)
+    return Us, up, P
 
 
 def step_record(name, s):

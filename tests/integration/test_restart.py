@@ -54,23 +54,21 @@ c.check("the run erodes elements and has pairs in grace after 0.2 us",
         h["eroded"][-1] > 0 and h["grace_pairs"][(h["time_us"] > 0.25) & (h["time_us"] < 0.3)].max() > 0,
         f"eroded {h['eroded'][-1]:g}")
 
-# Stopped at 0.32 us, restarted from its latest checkpoint (0.28 us).
-part, _ = k.run("part", base + ckpt + ["-ts_max_time", "0.32"])
-_, log = k.run("part", base + ckpt + ["-kessler_restart", part], fresh=False)
-c.check("restart: from the latest checkpoint", "t = 0.28" in log, log.splitlines()[0] if log else "")
-c.check("restart: history.csv identical to the uninterrupted run's",
-        filecmp.cmp(os.path.join(whole, "history.csv"), os.path.join(part, "history.csv"), shallow=False), "")
-c.check("restart: final state bit for bit", same_state(whole, part), "")
-c.check("restart: the same particle outputs", frame_times(part) == frame_times(whole), str(frame_times(part)))
+def stopped_and_restarted(label, name, args, whole):
+    """Stopped at 0.32 us, restarted from its latest checkpoint (0.28 us): as the whole run."""
+    part, _ = k.run(name, args + ckpt + ["-ts_max_time", "0.32"])
+    _, log = k.run(name, args + ckpt + ["-kessler_restart", part], fresh=False)
+    c.check(f"{label}: from the latest checkpoint", "t = 0.28" in log, log.splitlines()[0] if log else "")
+    c.check(f"{label}: history.csv identical to the uninterrupted run's",
+            filecmp.cmp(os.path.join(whole, "history.csv"), os.path.join(part, "history.csv"), shallow=False), "")
+    c.check(f"{label}: final state bit for bit", same_state(whole, part), "")
+    c.check(f"{label}: the same particle outputs", frame_times(part) == frame_times(whole), str(frame_times(part)))
 
+
+stopped_and_restarted("restart", "part", base, whole)
 # The lattice volume: the same restart, bit for bit.
 lwhole, _ = k.run("lattice_whole", lattice_base + ckpt)
-lpart, _ = k.run("lattice_part", lattice_base + ckpt + ["-ts_max_time", "0.32"])
-_, log = k.run("lattice_part", lattice_base + ckpt + ["-kessler_restart", lpart], fresh=False)
-c.check("lattice volume: restarted from the latest checkpoint", "t = 0.28" in log, log.splitlines()[0] if log else "")
-c.check("lattice volume: history.csv identical to the uninterrupted run's",
-        filecmp.cmp(os.path.join(lwhole, "history.csv"), os.path.join(lpart, "history.csv"), shallow=False), "")
-c.check("lattice volume: final state bit for bit", same_state(lwhole, lpart), "")
+stopped_and_restarted("lattice volume", "lattice_part", lattice_base, lwhole)
 
 # Killed (SIGKILL) after its third checkpoint; a torn checkpoint is left beside it.
 killed = os.path.join(k.workdir, "killed")
