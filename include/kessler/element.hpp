@@ -72,9 +72,11 @@
 // foot of a Taylor rod, released later as spring-back).
 //
 // Centre tie (centre_tie = k > 0; the lattice volume, which has no penalty to hold the body
-// centre): W_tie = 1/2 (1 - d) k |x_8 - xbar|^2, xbar the mean of the 8 corners, added to
+// centre): W_tie = 1/2 (1 - d) k |xbar + F xi_p - x_8|^2, xbar the mean of the 8 corners, F the
+// centroid deformation gradient, xi_p the tie's plastic offset (ElementInternal), added to
 // deviatoric_energy. Zero for linear fields, objective; without it the body centre sits in a
 // spring of stiffness K a / 36 (the corners' patch volumes) and resonates with shear waves.
+// It yields (relax_centre_tie) so that plastic flow does not store energy in it.
 //
 // Cost (one call, 2-core EPYC, -O3 -march=x86-64-v2): ~270 ns centroid, ~540 ns full (~360 ns
 // full with -march=x86-64-v3, which element.cpp builds as a second version the loader picks on
@@ -134,6 +136,8 @@ struct ElementInternal {
   Eigen::Matrix3d plastic_strain = Eigen::Matrix3d::Zero();  // Ep, symmetric
   double d = 0;  // deviatoric damage, in [0, 1]
   double D = 0;  // normal (tension) damage, in [0, 1]
+  // Centre tie's plastic offset xi_p (reference frame): the tie rests at x_8 = xbar + F xi_p.
+  Eigen::Vector3d tie_offset = Eigen::Vector3d::Zero();
 };
 
 // What the right-hand side and the energy balance take from an element.
@@ -153,6 +157,7 @@ struct ElementResult : ElementForces {
   // the plastic work V0e S:dEp is the exact first-order drop of W_dev. Equals deviatoric_stress
   // for Quadrature::centroid and for homogeneous deformations.
   Eigen::Matrix3d mean_deviatoric_stress = Eigen::Matrix3d::Zero();
+  // With a volumetric term (K > 0; zero without):
   std::array<double, 6> sub_volume{};           // V^(j), current
   std::array<double, 6> opening{};              // r_j = V^(j)/V0^(j) - theta^(j) (> 0: in tension)
 };
@@ -168,6 +173,15 @@ ElementResult element_response(const ElementReference& ref, const std::array<Eig
                                Quadrature quadrature = Quadrature::full, VolumeLaw law = VolumeLaw::tension,
                                double hourglass_fraction = 0.1, double centre_tie = 0);
 
+// The centre tie's stretch t = xbar + F xi_p - x_8 (F at the centroid): W_tie = 1/2 (1 - d) k |t|^2.
+Eigen::Vector3d centre_tie_vector(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x,
+                                  const Eigen::Vector3d& tie_offset);
+// The tie's plastic flow, a radial return at fixed positions: when |t| exceeds yield_length,
+// tie_offset moves so that t keeps its direction and |t| = yield_length, and the function returns
+// true (the tie's energy can only fall). Unchanged, false, otherwise.
+bool relax_centre_tie(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x, double yield_length,
+                      Eigen::Vector3d& tie_offset);
+
 // F at one point of ElementReference (0..7 Gauss, ElementReference::centroid_point).
 Eigen::Matrix3d element_deformation_gradient(const ElementReference& ref,
                                              const std::array<Eigen::Vector3d, 9>& x, int point);
@@ -178,13 +192,23 @@ Eigen::Matrix3d element_deformation_gradient(const ElementReference& ref,
 // distortion stiffen the volumetric term beyond the stable step's reference estimate.
 double volume_stiffening(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x);
 
-// The six sub-element volumes V^(j) at the current centres and their exact gradients
-// dV^(j)/dx_a in the 9 centres (a = 8 the body centre; each row sums to zero).
+// The six sub-element volumes V^(j) at the current centres and their exact gradients in the
+// five centres of each: gradient[j][c] = dV^(j)/dx for c = 0..3 the face's corners
+// element_face[j][c] and c = 4 the body centre (the five sum to zero).
 struct SubElementVolumes {
   std::array<double, 6> V{};
-  std::array<std::array<Eigen::Vector3d, 9>, 6> gradient;
+  std::array<std::array<Eigen::Vector3d, 5>, 6> gradient;
+  // dV^(j)/dx_a for any node a = 0..8 (zero for the corners off face j).
+  Eigen::Vector3d of(int j, int a) const {
+    if (a == element_body_centre) return gradient[j][4];
+    for (int c = 0; c < 4; ++c)
+      if (element_face[j][c] == a) return gradient[j][c];
+    return Eigen::Vector3d::Zero();
+  }
 };
 SubElementVolumes sub_element_volumes(const std::array<Eigen::Vector3d, 9>& x);
+// The volumes alone.
+std::array<double, 6> sub_element_volume_values(const std::array<Eigen::Vector3d, 9>& x);
 
 // Reference positions of the element on lattice cell with body centre `centre` and edge a:
 // corner a at centre + a (di - 1/2, dj - 1/2, dk - 1/2), body centre at `centre`.

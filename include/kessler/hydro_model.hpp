@@ -104,6 +104,9 @@ struct ModelSettings {
   // ... and the tie of each body centre to its corners' mean, this times (K + 4/3 mu) a: the
   // volumetric penalty that held it is gone (element.hpp, centre tie).
   double lattice_centre_stiffness = 1.0;
+  // ... which yields when its stretch |t| exceeds this times a Y / (3 mu) (the von Mises elastic
+  // strain at yield over the cell edge): plastic flow does not store energy in it (inf: elastic).
+  double lattice_tie_yield = 1.0;
   double element_bulk_coefficient = 100.0;
   // Selective mass scaling of the particles of bodies with strength: their stretch inertia
   // M = scale (3/5) m h0^2. The breathing mode is sub-grid motion that carries no momentum; more
@@ -357,10 +360,10 @@ class HydroModel {
   // stage of the next step. The response is kept with its inputs and reused when they match
   // bit for bit.
   struct CachedResponse {
-    std::array<double, 44> inputs;  // centres, stretches, Ep (upper triangle), d, D
+    std::array<double, 47> inputs;  // centres, stretches, Ep (upper triangle), d, D, tie offset
     ElementForces result;           // only what the visitors of for_each_element read
   };
-  static void response_inputs(const ElementInputs& in, std::array<double, 44>& key);
+  static void response_inputs(const ElementInputs& in, std::array<double, 47>& key);
   void remember_response(std::size_t e, const ElementInputs& in, const ElementResult& r);
   const ElementReference& element_reference(double h0);
 

@@ -14,8 +14,9 @@ constexpr int p = 3;        // momentum (3)
 constexpr int stretch = 6;  // F, isotropic deformation gradient
 constexpr int H = 7;        // momentum conjugate to F
 constexpr int entropy = 8;  // S = m s, total entropy of the particle
-constexpr int element = 9;  // element variables: plastic strain (6), eff. plastic strain, d, D, bond
-constexpr int element_size = 10;
+// element variables: plastic strain (6), eff. plastic strain, d, D, bond, centre tie offset (3)
+constexpr int element = 9;
+constexpr int element_size = 13;
 constexpr int plastic_strain = element;          // Ep: xx, yy, zz, yz, xz, xy
 constexpr int effective_plastic_strain = element + 6;
 constexpr int deviatoric_damage = element + 7;   // d
@@ -23,7 +24,8 @@ constexpr int normal_damage = element + 8;       // D
 // 1 while the element binds its particles, 0 once it has released them to contact (a fully
 // damaged element lets go when its stored energy covers the contact energy that appears).
 constexpr int bond = element + 9;
-constexpr int block = 19;
+constexpr int tie_offset = element + 10;  // xi_p of the centre tie (lattice volume), reference frame
+constexpr int block = 22;
 }  // namespace state
 
 // Per-particle flag bits.

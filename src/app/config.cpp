@@ -336,6 +336,8 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
                    "c3 of the particles of bodies with strength (default: 10 with the lattice volume, else -kessler_contact_stiffness)");
   ms.lattice_centre_stiffness = opt.nonnegative("kessler_lattice_centre_stiffness", ms.lattice_centre_stiffness, "",
                                                 "lattice volume: tie of each body centre to its corners' mean, in (K + 4/3 mu) a");
+  ms.lattice_tie_yield = opt.positive("kessler_lattice_tie_yield", ms.lattice_tie_yield, "",
+                                      "lattice volume: the centre tie yields at a stretch of this times a Y / (3 mu) (inf: elastic)");
   ms.lattice_linear_viscosity = opt.nonnegative("kessler_lattice_viscosity_linear", ms.lattice_linear_viscosity, "",
                                                 "lattice volume: linear coefficient of the sub-element shock viscosity");
   ms.lattice_quadratic_viscosity = opt.nonnegative("kessler_lattice_viscosity_quadratic", ms.lattice_quadratic_viscosity, "",

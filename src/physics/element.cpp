@@ -231,6 +231,16 @@ inline Eigen::Matrix3d symmetric(const double s[6]) {
   return m;
 }
 
+// (A xi)_r, A the centroid's (dX/dxi)^(-1) / 8: the weight of mode (1, 2, 4)_r in F xi.
+inline double centre_tie_eta(const ElementReference& ref, const Eigen::Vector3d& xi, int r) {
+  return ref.centroid_A[r][0] * xi[0] + ref.centroid_A[r][1] * xi[1] + ref.centroid_A[r][2] * xi[2];
+}
+
+// t = xbar + F xi - x_8 from the modes c of the corners relative to the body centre.
+inline void tie_vector(const double c[8][3], const double eta[3], double t[3]) {
+  for (int i = 0; i < 3; ++i) t[i] = 0.125 * c[0][i] + eta[0] * c[1][i] + eta[1] * c[2][i] + eta[2] * c[4][i];
+}
+
 }  // namespace
 
 std::array<Eigen::Vector3d, 9> cube_element_positions(const Eigen::Vector3d& centre, double a) {
@@ -310,16 +320,47 @@ SubElementVolumes sub_element_volumes(const std::array<Eigen::Vector3d, 9>& x) {
   for (int j = 0; j < 6; ++j) {
     const SubVolume sv = sub_element_volume(v, j);
     out.V[j] = sv.V;
-    double grad[8][3] = {};
-    add_sub_volume_gradient(sv, j, 1.0, grad);
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    for (int a = 0; a < 8; ++a) {
-      out.gradient[j][a] = Eigen::Vector3d(grad[a][0], grad[a][1], grad[a][2]);
-      centre -= out.gradient[j][a];
-    }
-    out.gradient[j][element_body_centre] = centre;
+    // add_sub_volume_gradient's terms, face corner by face corner.
+    const Eigen::Vector3d gu = sv.n / 24.0, g1 = cross(sv.d2, sv.u) / 6.0, g2 = cross(sv.u, sv.d1) / 6.0;
+    out.gradient[j][0] = gu - g1;
+    out.gradient[j][1] = gu - g2;
+    out.gradient[j][2] = gu + g1;
+    out.gradient[j][3] = gu + g2;
+    out.gradient[j][4] = -4.0 * gu;
   }
   return out;
+}
+
+std::array<double, 6> sub_element_volume_values(const std::array<Eigen::Vector3d, 9>& x) {
+  std::array<double, 6> V;
+  double v[8][3];
+  relative_corners(x, v);
+  for (int j = 0; j < 6; ++j) V[j] = sub_element_volume(v, j).V;
+  return V;
+}
+
+Eigen::Vector3d centre_tie_vector(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x,
+                                  const Eigen::Vector3d& tie_offset) {
+  double c[8][3], t[3];
+  relative_corners(x, c);
+  to_modes(c);
+  const double eta[3] = {centre_tie_eta(ref, tie_offset, 0), centre_tie_eta(ref, tie_offset, 1),
+                         centre_tie_eta(ref, tie_offset, 2)};
+  tie_vector(c, eta, t);
+  return Eigen::Vector3d(t[0], t[1], t[2]);
+}
+
+bool relax_centre_tie(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x, double yield_length,
+                      Eigen::Vector3d& tie_offset) {
+  const Eigen::Vector3d t = centre_tie_vector(ref, x, tie_offset);
+  const double length = t.norm();
+  if (!(length > yield_length)) return false;
+  // F xi_new = F xi - (1 - yield_length / |t|) t, at fixed positions.
+  const Eigen::Matrix3d F = element_deformation_gradient(ref, x, ElementReference::centroid_point);
+  const Eigen::Vector3d next = tie_offset - F.inverse() * ((1.0 - yield_length / length) * t);
+  if (!next.allFinite()) return false;
+  tie_offset = next;
+  return true;
 }
 
 Eigen::Matrix3d element_deformation_gradient(const ElementReference& ref,
@@ -387,19 +428,25 @@ __attribute__((always_inline)) inline ElementResult response(const ElementRefere
     out.deviatoric_energy = 0.5 * two_mu_d * centroid.w;
     out.mean_deviatoric_stress = out.deviatoric_stress;
   }
-  from_modes(gc);
-
-  // Centre tie, W = 1/2 (1 - d) k |x_8 - xbar|^2 (xbar the corners' mean, where the trilinear
-  // map puts the body centre): zero for every linear field, counted with the deviatoric term.
+  // Centre tie, W = 1/2 (1 - d) k |t|^2 with t = xbar + F xi_p - x_8 (xbar the corners' mean,
+  // where the trilinear map puts the body centre; F the centroid deformation gradient; xi_p the
+  // tie's plastic offset): zero for every linear field, counted with the deviatoric term. In the
+  // modes, xbar - x_8 = c_0 / 8 and F xi_p = sum_r (A xi_p)_r c_(1,2,4)_r.
   if (centre_tie > 0) {
-    double mean[3] = {0, 0, 0};  // xbar - x_8
-    for (int a = 0; a < 8; ++a)
-      for (int i = 0; i < 3; ++i) mean[i] += 0.125 * v[a][i];
+    double t[3];
+    const double eta[3] = {centre_tie_eta(ref, internal.tie_offset, 0), centre_tie_eta(ref, internal.tie_offset, 1),
+                           centre_tie_eta(ref, internal.tie_offset, 2)};
+    tie_vector(c, eta, t);
     const double k = centre_tie * (1.0 - internal.d);
-    out.deviatoric_energy += 0.5 * k * (mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]);
-    for (int a = 0; a < 8; ++a)
-      for (int i = 0; i < 3; ++i) gc[a][i] += 0.125 * k * mean[i];
+    out.deviatoric_energy += 0.5 * k * (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    for (int i = 0; i < 3; ++i) {
+      gc[0][i] += 0.125 * k * t[i];
+      gc[1][i] += eta[0] * k * t[i];
+      gc[2][i] += eta[1] * k * t[i];
+      gc[4][i] += eta[2] * k * t[i];
+    }
   }
+  from_modes(gc);
 
   // Volumetric term, W_j = 1/2 V0_j K [(1 - D) <r_j>^2 (+ <-r_j>^2 two-sided)],
   // r_j = V_j/V0_j - theta_j, theta_j = sum_k w_k F_k^3 / sum_k w_k with the mass shares
@@ -415,7 +462,7 @@ __attribute__((always_inline)) inline ElementResult response(const ElementRefere
   const double K_tension = K * (1.0 - internal.D);
   const double K_compression = law == VolumeLaw::two_sided ? K : 0.0;
   double W_vol = 0;
-  for (int j = 0; j < 6; ++j) {
+  for (int j = 0; j < 6 && K > 0; ++j) {
     const int* f = element_face[j];
     const double inv_W = 1.0 / (w[8] + w[f[0]] + w[f[1]] + w[f[2]] + w[f[3]]);
     const double theta = (wJ[8] + wJ[f[0]] + wJ[f[1]] + wJ[f[2]] + wJ[f[3]]) * inv_W;

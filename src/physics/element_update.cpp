@@ -183,6 +183,13 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
         next.plastic_strain = 0.5 * (E + E.transpose());
         s[state::effective_plastic_strain] = eps_p + flow.effective_plastic_strain_increment;
       }
+      // Lattice volume: the centre tie flows at the yield stress of its element (element.hpp).
+      if (settings_.lattice && std::isfinite(settings_.lattice_tie_yield)) {
+        const double a = view.h0[e] / reference_radius(1.0);
+        const double yield_length =
+            settings_.lattice_tie_yield * a * mm.yield->yield_stress(ys) / (3.0 * mm.shear_modulus);
+        relax_centre_tie(element_reference(view.h0[e]), in.x, yield_length, next.tie_offset);
+      }
     }
     FailureState fs;
     fs.P = P;
@@ -224,12 +231,15 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
         }
       }
     }
-    if (next.plastic_strain == in.internal.plastic_strain && next.d == in.internal.d && next.D == in.internal.D) {
+    const bool tie_flowed = next.tie_offset != in.internal.tie_offset;
+    if (next.plastic_strain == in.internal.plastic_strain && !tie_flowed && next.d == in.internal.d &&
+        next.D == in.internal.D) {
       remember_response(e, in, before);
       continue;  // elastic this step: nothing released
     }
     // Energy released at fixed positions. A plastic increment that would store energy (a large
-    // overshoot at large plastic strain) is dropped, so the entropy never decreases.
+    // overshoot at large plastic strain) is dropped, so the entropy never decreases (the tie's
+    // return only lowers its energy and is kept).
     ElementInputs after = in;
     after.internal = next;
     ElementResult r1 = respond(view, e, after);
@@ -250,7 +260,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       opened = 0;
     }
     remember_response(e, after, r1);  // after.internal is the final next
-    if (next.plastic_strain != in.internal.plastic_strain) tally.yielded++;
+    if (next.plastic_strain != in.internal.plastic_strain || next.tie_offset != in.internal.tie_offset) tally.yielded++;
     if (erodes) {
       tally.eroded++;
       if (settings_.lattice) {
@@ -266,12 +276,13 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     }
     released = std::max(released, 0.0);
     // Book-keeping of the two sources (a third response only when both acted).
-    const bool flowed = next.plastic_strain != in.internal.plastic_strain;
+    const bool flowed = next.plastic_strain != in.internal.plastic_strain || next.tie_offset != in.internal.tie_offset;
     const bool damage_grew = next.d != in.internal.d || next.D != in.internal.D;
     double plastic_part = flowed ? released : 0.0;
     if (flowed && damage_grew) {
       ElementInputs plastic_only = in;
       plastic_only.internal.plastic_strain = next.plastic_strain;
+      plastic_only.internal.tie_offset = next.tie_offset;
       const ElementResult rp = respond(view, e, plastic_only);
       plastic_part = std::clamp(W0 - (rp.deviatoric_energy + rp.volumetric_energy), 0.0, released);
     }
@@ -290,6 +301,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     ep[5] = 0.5 * (E(0, 1) + E(1, 0));
     s[state::deviatoric_damage] = next.d;
     s[state::normal_damage] = next.D;
+    for (int d = 0; d < 3; ++d) s[state::tie_offset + d] = next.tie_offset[d];
   }
   out.ghosts_changed = ghost_tally.changed();
   // Into entropy, once per particle: u(rho, s_new) = u(rho, s) + received / m exactly.

@@ -388,10 +388,10 @@ void HydroModel::reset_lattice_stretches(const ParticleView& view, double* X) {
   ElementInputs in;
   for (std::size_t e = 0; e < view.n; ++e) {
     if (!intact_element(X, e) || !gather_element(view, X, e, in)) continue;
-    const SubElementVolumes sv = sub_element_volumes(in.x);
+    const std::array<double, 6> V = sub_element_volume_values(in.x);
     const ElementReference& ref = element_reference(view.h0[e]);
     for (int j = 0; j < element_sub_elements; ++j) {
-      const double r = sv.V[j] / ref.sub_volume[j];
+      const double r = V[j] / ref.sub_volume[j];
       ratio[e] += r;
       for (int c = 0; c < 4; ++c) {
         const int k = in.nodes[element_face[j][c]];
@@ -464,6 +464,7 @@ bool HydroModel::gather_element(const ParticleView& view, const double* X, std::
   }
   const double* ep = s + state::plastic_strain;
   in.internal.plastic_strain << ep[0], ep[5], ep[4], ep[5], ep[1], ep[3], ep[4], ep[3], ep[2];
+  in.internal.tie_offset = Eigen::Vector3d(s[state::tie_offset], s[state::tie_offset + 1], s[state::tie_offset + 2]);
   return true;
 }
 
@@ -491,7 +492,7 @@ ElementResult HydroModel::respond(const ParticleView& view, std::size_t e, const
 template <class Visit>
 void HydroModel::for_each_element(const ParticleView& view, const double* X, Visit&& visit) {
   ElementInputs in;
-  std::array<double, 44> key;
+  std::array<double, 47> key;
   for (std::size_t e = 0; e < view.n; ++e) {
     if (!gather_element(view, X, e, in) || !acts_on_owned(view, in.nodes)) continue;
     if (response_cached_[e]) {
@@ -508,7 +509,7 @@ void HydroModel::for_each_element(const ParticleView& view, const double* X, Vis
   }
 }
 
-void HydroModel::response_inputs(const ElementInputs& in, std::array<double, 44>& key) {
+void HydroModel::response_inputs(const ElementInputs& in, std::array<double, 47>& key) {
   double* k = key.data();
   for (int a = 0; a < 9; ++a)
     for (int d = 0; d < 3; ++d) *k++ = in.x[a][d];
@@ -517,6 +518,7 @@ void HydroModel::response_inputs(const ElementInputs& in, std::array<double, 44>
   *k++ = E(0, 0), *k++ = E(1, 1), *k++ = E(2, 2), *k++ = E(1, 2), *k++ = E(0, 2), *k++ = E(0, 1);
   *k++ = in.internal.d;
   *k++ = in.internal.D;
+  for (int d = 0; d < 3; ++d) *k++ = in.internal.tie_offset[d];
 }
 
 void HydroModel::remember_response(std::size_t e, const ElementInputs& in, const ElementResult& r) {
@@ -676,8 +678,9 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
       const int nodes_j[5] = {face[0], face[1], face[2], face[3], element_body_centre};
       const double V0 = ref.sub_volume[j];
       double rate = 0, pi = 0, rho_j = 0, h_j = 0, cs_j = 0, total_share = 0;
-      for (int a : nodes_j) {
-        rate += sv.gradient[j][a].dot(v[a]);
+      for (int c = 0; c < 5; ++c) {
+        const int a = nodes_j[c];
+        rate += sv.gradient[j][c].dot(v[a]);
         pi += q[a];
         rho_j += share[a] * rho[a];
         h_j += share[a] * h[a];
@@ -694,7 +697,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
                          (settings_.lattice_linear_viscosity * cs_j + settings_.lattice_quadratic_viscosity * l * std::max(-rate, 0.0)) *
                          rate;
       pi = pi / V0 + p_v;
-      for (int a : nodes_j) f.centre_force[a] += pi * sv.gradient[j][a];
+      for (int c = 0; c < 5; ++c) f.centre_force[nodes_j[c]] += pi * sv.gradient[j][c];
       const double dissipation = -p_v * rate * V0;  // >= 0
       const double ratio = sv.V[j] / V0;
       for (int a : nodes_j) {

@@ -3,9 +3,11 @@
 // gradients are exact, the flow conserves energy and momentum, a body at rest stays at rest,
 // a half model is the full model, the bulk modulus is the EOS's in tension and compression,
 // and a particle leaves the lattice without any energy appearing.
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -56,13 +58,14 @@ TEST(LatticeVolume, SubElementVolumeGradientsMatchFiniteDifferences) {
   for (int j = 0; j < 6; ++j) {
     Eigen::Vector3d row_sum = Eigen::Vector3d::Zero();
     for (int a = 0; a < 9; ++a) {
-      row_sum += sv.gradient[j][a];
+      row_sum += sv.of(j, a);
       for (int d = 0; d < 3; ++d) {
         std::array<Eigen::Vector3d, 9> xp = x, xm = x;
         xp[a][d] += h;
         xm[a][d] -= h;
         const double fd = (sub_element_volumes(xp).V[j] - sub_element_volumes(xm).V[j]) / (2 * h);
-        EXPECT_NEAR(sv.gradient[j][a][d], fd, 1e-8 * 0.05 * 0.05) << "sub-element " << j << " node " << a;
+        EXPECT_NEAR(sv.of(j, a)[d], fd, 1e-8 * 0.05 * 0.05) << "sub-element " << j << " node " << a;
+        EXPECT_EQ(sub_element_volume_values(xp)[j], sub_element_volumes(xp).V[j]);
       }
     }
     EXPECT_LT(row_sum.norm(), 1e-17);  // translation invariance
@@ -108,8 +111,65 @@ TEST(LatticeVolume, CentreTieIsZeroForLinearFieldsAndItsForceIsItsGradient) {
     }
 }
 
+// The tie's plastic offset: it rests where F xi_p puts the body centre off the corners' mean, for
+// any linear field and any rotation; its force is the gradient of its energy with the offset; and
+// its radial return leaves the stretch's direction and sets its length to the yield length.
+TEST(LatticeVolume, CentreTieOffsetRestsInTheDeformedFrameAndReturnsRadially) {
+  const double a = 0.05, tie = 3.0;
+  const ElementReference ref = make_element_reference(cube_element_positions(Eigen::Vector3d::Zero(), a));
+  const std::array<double, 9> F{1, 1, 1, 1, 1, 1, 1, 1, 1}, m{1, 1, 1, 1, 1, 1, 1, 1, 1};
+  Eigen::Matrix3d A;
+  A << 1.02, 0.01, -0.03, 0.005, 0.97, 0.02, 0.01, -0.015, 1.01;
+  ElementInternal offset;
+  offset.tie_offset = Eigen::Vector3d(0.004, -0.002, 0.003);
+  std::array<Eigen::Vector3d, 9> x = cube_element_positions(Eigen::Vector3d::Zero(), a);
+  for (auto& p : x) p = A * p + Eigen::Vector3d(0.3, -0.1, 0.2);
+  const auto energy = [&](const std::array<Eigen::Vector3d, 9>& y, const ElementInternal& internal) {
+    return element_response(ref, y, F, m, internal, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie)
+        .deviatoric_energy;
+  };
+  const double plain = element_response(ref, x, F, m, offset, 1.0, 0.0).deviatoric_energy;
+  // The centre where the tie rests: x_8 + F xi_p (xbar = x_8 for the linear field).
+  x[element_body_centre] += A * offset.tie_offset;
+  EXPECT_NEAR(centre_tie_vector(ref, x, offset.tie_offset).norm(), 0.0, 1e-15);
+  EXPECT_NEAR(energy(x, offset), plain, 1e-15);
+  // A rigid rotation of the deformed element keeps the tie at rest.
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
+  std::array<Eigen::Vector3d, 9> rotated = x;
+  for (auto& p : rotated) p = R * p;
+  EXPECT_NEAR(centre_tie_vector(ref, rotated, offset.tie_offset).norm(), 0.0, 1e-15);
+  // A non-linear field: the forces are minus the energy's gradient.
+  x[3] += Eigen::Vector3d(0.001, 0.002, -0.0015);
+  x[element_body_centre] += Eigen::Vector3d(-0.002, 0.001, 0.0005);
+  const ElementResult r = element_response(ref, x, F, m, offset, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie);
+  EXPECT_NEAR(r.deviatoric_energy - element_response(ref, x, F, m, offset, 1.0, 0.0).deviatoric_energy,
+              0.5 * tie * centre_tie_vector(ref, x, offset.tie_offset).squaredNorm(), 1e-15);
+  const double h = 1e-7;
+  for (int node = 0; node < 9; ++node)
+    for (int d = 0; d < 3; ++d) {
+      std::array<Eigen::Vector3d, 9> xp = x, xm = x;
+      xp[node][d] += h;
+      xm[node][d] -= h;
+      const double fd = (energy(xp, offset) - energy(xm, offset)) / (2 * h);
+      EXPECT_NEAR(-r.centre_force[node][d], fd, 1e-7 * std::abs(fd) + 1e-12) << "node " << node << " axis " << d;
+    }
+  // Radial return: direction kept, length the yield length, energy 1/2 k t_y^2; below it, nothing.
+  const Eigen::Vector3d t = centre_tie_vector(ref, x, offset.tie_offset);
+  ElementInternal relaxed = offset;
+  EXPECT_FALSE(relax_centre_tie(ref, x, 1.01 * t.norm(), relaxed.tie_offset));
+  EXPECT_EQ(relaxed.tie_offset, offset.tie_offset);
+  const double yield_length = 0.3 * t.norm();
+  EXPECT_TRUE(relax_centre_tie(ref, x, yield_length, relaxed.tie_offset));
+  const Eigen::Vector3d t1 = centre_tie_vector(ref, x, relaxed.tie_offset);
+  EXPECT_NEAR(t1.norm(), yield_length, 1e-14);
+  EXPECT_NEAR(t1.normalized().dot(t.normalized()), 1.0, 1e-12);
+  EXPECT_NEAR(energy(x, relaxed) - element_response(ref, x, F, m, relaxed, 1.0, 0.0).deviatoric_energy,
+              0.5 * tie * yield_length * yield_length, 1e-15);
+}
+
 // A copper sphere pressed into an aluminium plate, both with lattice-volume elements,
-// jostled, squeezed, heated and moving; and the plate's elements opened by a stretch.
+// jostled, squeezed, heated, moving and with flowed centre ties; and the plate's elements opened
+// by a stretch.
 struct Scene {
   std::unique_ptr<HydroModel> model;
   ParticleSet set;
@@ -145,6 +205,9 @@ Scene impact_scene(const std::vector<SymmetryPlane>& planes) {
     }
     if (s.set.body[i] == 0) x[state::c] *= 1.01;
     x[state::entropy] += s.set.mass[i] * 1e-10 * (1 + u(gen));
+    // Centre ties that have flowed: their offsets enter the energy and the forces.
+    if (s.set.flags[i] & flag::has_element)
+      for (int d = 0; d < 3; ++d) x[state::tie_offset + d] = 0.05 * s.set.h0[i] * u(gen);
   }
   s.model->follow_lattice(s.set.view(), s.set.state.data());
   return s;
@@ -346,6 +409,61 @@ TEST(LatticeVolume, ParticlesLeaveTheLatticeWithoutEnergyAppearing) {
     EXPECT_EQ(released, b0.elements);
     EXPECT_EQ(model.lattice_particles(), 0u);
     if (squeeze < 0.9) EXPECT_GT(graced, 0u);  // second neighbours within reach: opened pairs overlap
+  }
+}
+
+// The centre tie flows once per step (element update): a body centre pushed off its corners'
+// mean by more than the yield length a Y / (3 mu) is returned to it, the tie's energy above
+// 1/2 k t_y^2 goes to entropy with the total energy kept, and the offset is stored, so the next
+// update (same positions) finds the tie at yield and releases (almost) nothing. An elastic tie (yield inf)
+// releases nothing.
+TEST(LatticeVolume, CentreTieYieldsWithItsEnergyKeptAsEntropy) {
+  Material al = builtin_material("al6061t6");
+  for (double tie_yield : {1.0, std::numeric_limits<double>::infinity()}) {
+    SCOPED_TRACE("tie yield " + std::to_string(tie_yield));
+    std::vector<MaterialModel> mm;
+    mm.emplace_back(al);
+    mm[0].yield = make_yield_model("report", al);
+    mm[0].failure = default_failure_parameters(al);
+    mm[0].failure.failure_plastic_strain = FailureParameters::off;
+    mm[0].failure.max_deviatoric_eigenvalue = FailureParameters::off;
+    mm[0].failure.failure_shear_stress = FailureParameters::off;
+    ModelSettings settings = lattice_settings();
+    settings.lattice_tie_yield = tie_yield;
+    HydroModel model(std::move(mm), settings, MirrorImages());
+    ParticleSet set = build_particles({block({0.1, 0.1, 0.1}, {0, 0, 0}, 0.025)}, model, nullptr);
+    std::mt19937 gen(3);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (std::size_t i = 0; i < set.size(); ++i)
+      if (set.flags[i] & flag::has_element)
+        for (int d = 0; d < 3; ++d) set.state[i * state::block + state::c + d] += 0.1 * set.h0[i] * u(gen);
+    const ParticleView view = set.view();
+    model.follow_lattice(view, set.state.data());
+    const EnergyBalance b0 = model.balance(view, set.state.data());
+    const ElementUpdate first = model.update_elements(view, set.state.data(), 1e-4);
+    const EnergyBalance b1 = model.balance(view, set.state.data());
+    EXPECT_NEAR(b1.total(), b0.total(), 1e-12 * b0.total());
+    double moved = 0;
+    for (std::size_t i = 0; i < set.size(); ++i)
+      for (int d = 0; d < 3; ++d) moved += std::abs(set.state[i * state::block + state::tie_offset + d]);
+    const ElementUpdate second = model.update_elements(view, set.state.data(), 1e-4);
+    const EnergyBalance b2 = model.balance(view, set.state.data());
+    if (std::isinf(tie_yield)) {
+      EXPECT_EQ(first.yielded, 0u);
+      EXPECT_EQ(b1.entropy, b0.entropy);
+      EXPECT_EQ(moved, 0.0);
+    } else {
+      EXPECT_EQ(first.yielded, b0.elements);  // every tie was pushed past yield
+      EXPECT_GT(first.plastic_work, 0.1 * (b0.elastic - b1.elastic));
+      EXPECT_NEAR(first.plastic_work, b0.elastic - b1.elastic, 1e-9 * b0.elastic);
+      EXPECT_GT(b1.entropy, b0.entropy);
+      EXPECT_GT(moved, 0.0);
+      EXPECT_LT(b1.elastic, 0.1 * b0.elastic);  // at yield the tie keeps a small fraction
+    }
+    // The heat of the first lowers the yield stress a little (the report's temperature factor).
+    EXPECT_LE(second.plastic_work, 1e-2 * first.plastic_work);
+    EXPECT_NEAR(b2.total(), b1.total(), 1e-12 * b1.total());
+    EXPECT_GE(b2.entropy, b1.entropy);
   }
 }
 
