@@ -325,7 +325,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   ms.pair.series = opt.choice("kessler_contact_springs", "series", {"series", "parallel"}, "penalty stiffness of a pair") == "series";
   ms.pair.stiffening = opt.boolean("kessler_contact_stiffening", !report, "penalty stiffness follows K(rho) = K0 (rho/rho0)^K'");
   ms.skin = opt.positive("kessler_skin", 0.1, "", "Verlet skin of the neighbour list, fraction of the largest reference radius");
-  const std::string volume = opt.choice("kessler_element_volume", report ? "tension" : "bonded", {"bonded", "lattice", "tension"},
+  const std::string volume = opt.choice("kessler_element_volume", report ? "tension" : "lattice", {"bonded", "lattice", "tension"},
                                         "element volumetric term: bonded (two-sided penalty, no contact inside intact elements), "
                                         "lattice (the intact lattice sets its particles' volume; no penalty, no breathing mode) "
                                         "or the report's tension-only penalty");

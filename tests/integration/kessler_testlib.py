@@ -120,3 +120,102 @@ def planar_shock(out):
         fronts.append((f["time_us"], front, up, p.mean(), p.std() / p.mean()))
     (t1, z1, _, _, _), (t2, z2, up, P, scatter) = fronts[-3], fronts[-1]
     return 10 * (z1 - z2) / (t2 - t1), up, P, scatter
+
+
+# Linear Us-up Hugoniots (materials.csv: rho0 g/cm^3, c0 km/s, s1) of the plate-impact cases.
+HUGONIOT = {"al6061t6": (2.703, 5.240, 1.400), "cu_ofhc": (8.930, 3.940, 1.489), "tungsten": (19.300, 4.030, 1.237)}
+
+
+def impedance_match(flyer, target, V):
+    """Exact planar impact of two linear Us-up Hugoniots (validation.md §1): the target's particle
+    velocity up, shock speed Us, compression rho/rho0 and axial stress sigma_zz = rho0 Us up (GPa),
+    and the flyer's Lagrangian shock speed."""
+    rf, cf, sf = HUGONIOT[flyer]
+    rt, ct, st = HUGONIOT[target]
+    lo, hi = 0.0, V
+    for _ in range(200):  # bisection: the target's stress rises with up, the flyer's falls
+        u = 0.5 * (lo + hi)
+        if rt * (ct + st * u) * u < rf * (cf + sf * (V - u)) * (V - u):
+            lo = u
+        else:
+            hi = u
+    Us = ct + st * u
+    return {"up": u, "Us": Us, "compression": Us / (Us - u), "sigma": rt * Us * u, "flyer_Us": cf + sf * (V - u)}
+
+
+def plate_impact_args(flyer, target, V, a, wide, flyer_cells=24, target_cells=40, half_width_cells=25,
+                      depth_cells=16, frames=4):
+    """Options of a planar plate impact along -z: a flyer of flyer_cells onto a target of
+    target_cells, spacing a (cm), as a quarter model with free lateral edges half_width_cells from
+    the axis (wide) or as a column two cells wide between mirror planes (not wide). The run ends
+    when the target's shock has run depth_cells into it (frames output frames after contact)."""
+    exact = impedance_match(flyer, target, V)
+    w = half_width_cells * a if wide else 2 * a
+    Lf, Lt = flyer_cells * a, target_cells * a
+    gap = a
+    t_end = 10 * (gap / V + depth_cells * a / exact["Us"])  # cm over km/s, in us
+    args = ["-scene_bodies", "flyer,target",
+            "-flyer_shape", "box", "-flyer_size", f"{w},{w},{Lf}", "-flyer_center", f"{w / 2},{w / 2},{gap + Lf / 2}",
+            "-flyer_velocity", f"0,0,{-V}", "-flyer_material", flyer, "-flyer_spacing", str(a), "-flyer_strength",
+            "-target_shape", "box", "-target_size", f"{w},{w},{Lt}", "-target_center", f"{w / 2},{w / 2},{-Lt / 2}",
+            "-target_material", target, "-target_spacing", str(a), "-target_strength",
+            "-kessler_symmetry", "x,y", "-kessler_symmetry_origin", "0,0,0",
+            "-ts_max_time", f"{t_end:.6f}", "-kessler_output_interval", f"{t_end / frames:.6f}"]
+    if not wide:
+        args += ["-kessler_symmetry_upper", "x,y", "-kessler_symmetry_upper_origin", f"{w},{w},0"]
+    return args, exact
+
+
+def plate_shock(out, a, exact, window_cells=(2, 4), column_cells=2):
+    """The shocked state of a plate_impact_args run on its axis: the target particles within
+    column_cells of the axis (reference positions), between window_cells[0] cells below the
+    impact face and window_cells[1] cells behind the front at the last frame. Returns a dict:
+    Us (from the front's Lagrangian positions in the last two frames), up, compression (mean
+    rho/rho0), P (mean particle pressure), scatter (rms/mean of P), sigma_eq (mean equivalent
+    stress), window (particles), damaged (target and flyer particles with damage > 0 in the
+    column's compressed part, from the impact face to the front, within 8 cells of the axis)."""
+    fs = frames(out)
+    f0 = by_id(frame(out, fs[0]))
+    x0, z0 = f0["position"], f0["position"][:, 2]
+    column = (np.abs(x0[:, 0]) < column_cells * a + 1e-9) & (np.abs(x0[:, 1]) < column_cells * a + 1e-9)
+    near = (np.abs(x0[:, 0]) < 8 * a + 1e-9) & (np.abs(x0[:, 1]) < 8 * a + 1e-9)
+    # The front's Lagrangian position: where the column's layer-mean velocity crosses up/2,
+    # interpolated between layers; Us by a least-squares line through the last three frames.
+    target0 = (f0["body"] == 1) & column
+    layers = np.unique(np.round(z0[target0], 6))
+
+    def front(f):
+        vz = -f["velocity"][:, 2]
+        v = np.array([vz[target0 & (np.abs(z0 - z) < 1e-6)].mean() for z in layers])
+        shocked = np.nonzero(v > 0.5 * exact["up"])[0]
+        if shocked.size == 0:
+            return None  # before the shock has formed
+        k = shocked.min()  # deepest shocked layer (layers ascend)
+        if k == 0:
+            return layers[0]
+        return layers[k - 1] + (0.5 * exact["up"] - v[k - 1]) / (v[k] - v[k - 1]) * (layers[k] - layers[k - 1])
+
+    times, zs = [], []
+    for g in fs:
+        fr = by_id(frame(out, g))
+        if times and fr["time_us"] - times[-1] < 1e-3:
+            continue  # the end of the run written just after an output time
+        z = front(fr)
+        if z is not None:
+            times.append(fr["time_us"])
+            zs.append(z)
+        f = fr
+    slope = np.polyfit(times[-3:], zs[-3:], 1)[0]
+    z2, t2 = zs[-1], times[-1]
+    rho0 = f0["density"]
+    inside = (f["body"] == 1) & column & (z0 < -window_cells[0] * a) & (z0 > z2 + window_cells[1] * a)
+    P = f["pressure"][inside]
+    # The compressed part: target from the face to the front; flyer from the face to its own shock.
+    V = -f0["velocity"][f0["body"] == 0, 2].min()
+    flyer_front = z0[(f["body"] == 0) & column & (f["velocity"][:, 2] > -V + 0.5 * (V - exact["up"]))]
+    compressed = near & (((f["body"] == 1) & (z0 > z2)) |
+                         ((f["body"] == 0) & (z0 < (flyer_front.max() if flyer_front.size else 0))))
+    return {"Us": -10 * slope, "up": -f["velocity"][inside, 2].mean(),
+            "compression": (f["density"][inside] / rho0[inside]).mean(), "P": P.mean(), "scatter": P.std() / P.mean(),
+            "sigma_eq": f["equivalent_stress"][inside].mean(), "window": int(inside.sum()),
+            "damaged": int((f["damage"][compressed] > 0).sum()), "time_us": t2}

@@ -11,9 +11,9 @@ in grace after 0.2 us).
 - Bad restart input (no such file, a truncated file, an HDF5 file that is not a checkpoint,
   a checkpoint of another scene) stops with exit code 2 and a message naming the problem, and
   leaves the output directory as it was.
-These run the default bonded model, whose erosion leaves pairs in grace by 0.2 us; the lattice
-volume (-kessler_element_volume lattice) is checked too: stopped at 0.32 us and restarted, it
-ends bit for bit as its uninterrupted run."""
+These run the bonded model (-kessler_element_volume bonded), whose erosion leaves pairs in grace
+by 0.2 us; the default lattice volume is checked too: stopped at 0.32 us and restarted, it ends
+bit for bit as its uninterrupted run."""
 import filecmp
 import glob
 import os
@@ -28,8 +28,9 @@ import kessler_testlib as kt
 
 k = kt.parse_args()
 c = kt.Checks("restart")
-base = k.opts("oblique_small") + ["-ts_max_time", "0.4", "-kessler_output_interval", "0.1"]
-lattice_base = base + ["-kessler_element_volume", "lattice"]
+scene = k.opts("oblique_small") + ["-ts_max_time", "0.4", "-kessler_output_interval", "0.1"]
+base = scene + ["-kessler_element_volume", "bonded"]
+lattice_base = scene  # the default volume
 ckpt = ["-kessler_checkpoint_interval", "0.07"]
 
 
@@ -108,7 +109,7 @@ cases = [
     ("missing file", base + ["-kessler_restart", os.path.join(k.workdir, "no_such.h5")], "does not exist"),
     ("truncated file", base + ["-kessler_restart", truncated], "truncated"),
     ("foreign HDF5 file", base + ["-kessler_restart", os.path.join(whole, "particles.h5")], "not a kessler checkpoint"),
-    ("another scene", k.opts("default") + ["-kessler_restart", os.path.join(whole, kept[-1])], "bodies"),
+    ("another scene", k.opts("default") + ["-kessler_element_volume", "bonded", "-kessler_restart", os.path.join(whole, kept[-1])], "bodies"),
 ]
 for name, args, words in cases:
     _, log = k.run("victim", args, expect=2, fresh=False)
