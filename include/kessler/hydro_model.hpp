@@ -107,6 +107,10 @@ struct ModelSettings {
   // ... which yields when its stretch |t| exceeds this times a Y / (3 mu) (the von Mises elastic
   // strain at yield over the cell edge): plastic flow does not store energy in it (inf: elastic).
   double lattice_tie_yield = 1.0;
+  // Failure criteria on the stress after the step's plastic flow (true), or on the elastic trial
+  // stress before it (the report's order: the trial overshoot grows with the step, and in a shock
+  // front it exceeds the failure shear stress of material that is only flowing).
+  bool failure_after_flow = false;
   double element_bulk_coefficient = 100.0;
   // Selective mass scaling of the particles of bodies with strength: their stretch inertia
   // M = scale (3/5) m h0^2. The breathing mode is sub-grid motion that carries no momentum; more

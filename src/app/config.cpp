@@ -336,6 +336,10 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
                    "c3 of the particles of bodies with strength (default: 10 with the lattice volume, else -kessler_contact_stiffness)");
   ms.lattice_centre_stiffness = opt.nonnegative("kessler_lattice_centre_stiffness", ms.lattice_centre_stiffness, "",
                                                 "lattice volume: tie of each body centre to its corners' mean, in (K + 4/3 mu) a");
+  ms.failure_after_flow = opt.choice("kessler_failure_stress", ms.lattice ? "after_flow" : "trial", {"after_flow", "trial"},
+                                     "stress the failure criteria judge: after the step's plastic flow, or the elastic trial "
+                                     "stress before it (the report's order; default with the bonded and tension volumes)") ==
+                          "after_flow";
   ms.lattice_tie_yield = opt.positive("kessler_lattice_tie_yield", ms.lattice_tie_yield, "",
                                       "lattice volume: the centre tie yields at a stretch of this times a Y / (3 mu) (inf: elastic)");
   ms.lattice_linear_viscosity = opt.nonnegative("kessler_lattice_viscosity_linear", ms.lattice_linear_viscosity, "",

@@ -2,6 +2,7 @@
 // failure and damage growth, and the released stored energy into particle entropy.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "kessler/hydro_model.hpp"
 
@@ -191,9 +192,18 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
         relax_centre_tie(element_reference(view.h0[e]), in.x, yield_length, next.tie_offset);
       }
     }
+    // Failure is judged on the stress the step's flow leaves (the material's state), or on the
+    // elastic trial stress before it (the report's order; its overshoot grows with the step).
+    const bool flowed_now = next.plastic_strain != in.internal.plastic_strain || next.tie_offset != in.internal.tie_offset;
+    std::optional<ElementResult> after_flow;
+    if (settings_.failure_after_flow && flowed_now) {
+      ElementInputs flowed_inputs = in;
+      flowed_inputs.internal = next;
+      after_flow = respond(view, e, flowed_inputs);
+    }
     FailureState fs;
     fs.P = P;
-    fs.deviatoric_stress = before.deviatoric_stress;
+    fs.deviatoric_stress = after_flow ? after_flow->deviatoric_stress : before.deviatoric_stress;
     fs.effective_plastic_strain = s[state::effective_plastic_strain];
     fs.J = before.J;
     // Erosion (bonded): the element stops holding the lattice, and the contacts between the
@@ -231,9 +241,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
         }
       }
     }
-    const bool tie_flowed = next.tie_offset != in.internal.tie_offset;
-    if (next.plastic_strain == in.internal.plastic_strain && !tie_flowed && next.d == in.internal.d &&
-        next.D == in.internal.D) {
+    if (!flowed_now && next.d == in.internal.d && next.D == in.internal.D) {
       remember_response(e, in, before);
       continue;  // elastic this step: nothing released
     }
@@ -242,9 +250,11 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     // return only lowers its energy and is kept).
     ElementInputs after = in;
     after.internal = next;
-    ElementResult r1 = respond(view, e, after);
+    const bool damage_grows = next.d != in.internal.d || next.D != in.internal.D;
+    ElementResult r1 = after_flow && !damage_grows ? *after_flow : respond(view, e, after);
     double released = W0 - (r1.deviatoric_energy + r1.volumetric_energy);
     if (released < 0 && next.plastic_strain != in.internal.plastic_strain) {
+      after_flow.reset();
       next.plastic_strain = in.internal.plastic_strain;
       s[state::effective_plastic_strain] = eps_p;
       after.internal = next;
@@ -283,7 +293,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       ElementInputs plastic_only = in;
       plastic_only.internal.plastic_strain = next.plastic_strain;
       plastic_only.internal.tie_offset = next.tie_offset;
-      const ElementResult rp = respond(view, e, plastic_only);
+      const ElementResult rp = after_flow ? *after_flow : respond(view, e, plastic_only);
       plastic_part = std::clamp(W0 - (rp.deviatoric_energy + rp.volumetric_energy), 0.0, released);
     }
     tally.plastic_work += weight * plastic_part;

@@ -144,13 +144,13 @@ def impedance_match(flyer, target, V):
 
 
 def plate_impact_args(flyer, target, V, a, wide, flyer_cells=24, target_cells=40, half_width_cells=25,
-                      depth_cells=16, frames=4):
+                      depth_cells=16, frames=4, column_cells=2):
     """Options of a planar plate impact along -z: a flyer of flyer_cells onto a target of
     target_cells, spacing a (cm), as a quarter model with free lateral edges half_width_cells from
-    the axis (wide) or as a column two cells wide between mirror planes (not wide). The run ends
+    the axis (wide) or as a column column_cells wide between mirror planes (not wide). The run ends
     when the target's shock has run depth_cells into it (frames output frames after contact)."""
     exact = impedance_match(flyer, target, V)
-    w = half_width_cells * a if wide else 2 * a
+    w = (half_width_cells if wide else column_cells) * a
     Lf, Lt = flyer_cells * a, target_cells * a
     gap = a
     t_end = 10 * (gap / V + depth_cells * a / exact["Us"])  # cm over km/s, in us

@@ -467,5 +467,41 @@ TEST(LatticeVolume, CentreTieYieldsWithItsEnergyKeptAsEntropy) {
   }
 }
 
+// Failure judged after the step's flow: a block sheared in one step far past yield (trial
+// tau = 2 Ymax) flows back to the yield surface and does not fail; judged on the trial stress
+// (the report's order) every element fails by shear. The energy is kept either way.
+TEST(LatticeVolume, FailureIsJudgedOnTheStressTheFlowLeaves) {
+  const Material al = builtin_material("al6061t6");
+  for (bool after_flow : {true, false}) {
+    SCOPED_TRACE(after_flow ? "after flow" : "trial");
+    std::vector<MaterialModel> mm;
+    mm.emplace_back(al);
+    mm[0].yield = make_yield_model("report", al);
+    mm[0].failure = default_failure_parameters(al);
+    ModelSettings settings = lattice_settings();
+    settings.failure_after_flow = after_flow;
+    HydroModel model(std::move(mm), settings, MirrorImages());
+    ParticleSet set = build_particles({block({0.1, 0.1, 0.1}, {0, 0, 0}, 0.025)}, model, nullptr);
+    const double gamma = 2 * al.Ymax / al.G0;  // simple shear: tau = G gamma
+    for (std::size_t i = 0; i < set.size(); ++i)
+      set.state[i * state::block + state::c] += gamma * set.state[i * state::block + state::c + 1];
+    const ParticleView view = set.view();
+    model.follow_lattice(view, set.state.data());
+    const EnergyBalance b0 = model.balance(view, set.state.data());
+    const ElementUpdate u = model.update_elements(view, set.state.data(), 1e-4);
+    const EnergyBalance b1 = model.balance(view, set.state.data());
+    EXPECT_NEAR(b1.total(), b0.total(), 1e-12 * b0.total());
+    EXPECT_EQ(u.yielded, b0.elements);
+    const std::size_t shear = u.failed.empty() ? 0 : u.failed[0][1];  // FailureMode bit 1: shear
+    if (after_flow) {
+      EXPECT_EQ(u.damaging, 0u);
+      EXPECT_EQ(shear, 0u);
+    } else {
+      EXPECT_EQ(u.damaging, b0.elements);
+      EXPECT_EQ(shear, b0.elements);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace kessler
