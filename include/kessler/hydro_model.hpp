@@ -402,6 +402,7 @@ class HydroModel {
     double force[3];
     double stretch_force, dissipation, heat;
     double stiffness;          // sum of the pair penalty stiffnesses (stable step)
+    double contact_tensor[6];  // sum of k e e^T over the pairs (xx, yy, zz, xy, yz, zx; stable step)
     double relative_speed2;    // largest squared speed relative to a neighbour (stable step)
     double element_stiffness;  // of the volumetric term, on the centre and on the stretch
     double stretch_stiffness;

@@ -550,6 +550,15 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     si.dissipation += 0.5 * r.dissipation;
     si.heat += r.heat_to_i;
     si.stiffness += r.neighbour_stiffness;
+    double kee[6] = {0, 0, 0, 0, 0, 0};  // k e e^T
+    if (r.neighbour_stiffness > 0) {
+      const double dx = xyz_[3 * i] - xyz_[3 * j], dy = xyz_[3 * i + 1] - xyz_[3 * j + 1],
+                   dz = xyz_[3 * i + 2] - xyz_[3 * j + 2];
+      const double s = r.neighbour_stiffness / (dx * dx + dy * dy + dz * dz);
+      kee[0] = s * dx * dx, kee[1] = s * dy * dy, kee[2] = s * dz * dz;
+      kee[3] = s * dx * dy, kee[4] = s * dy * dz, kee[5] = s * dz * dx;
+      for (int c = 0; c < 6; ++c) si.contact_tensor[c] += kee[c];
+    }
     const double w2 = relative_speed2(i, j);
     si.relative_speed2 = std::max(si.relative_speed2, w2);
     if (!real_j) return;  // an image: its share belongs to the mirror pair
@@ -559,6 +568,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     sj.dissipation += 0.5 * r.dissipation;
     sj.heat -= r.heat_to_i;
     sj.stiffness += r.neighbour_stiffness;
+    for (int c = 0; c < 6; ++c) sj.contact_tensor[c] += kee[c];
     sj.relative_speed2 = std::max(sj.relative_speed2, w2);
   });
   // Element strength: deviatoric and tension forces on the 9 centres and stretches. An element
@@ -760,7 +770,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     for (int k = 0; k < state::element_size; ++k) f[state::element + k] = 0.0;
 
     // Stable step. Acoustic crossing h/(cs + relative speed), and the two oscillations the
-    // penalty drives: the centre against its neighbours (antiphase, omega^2 = 4/3 sum k / m)
+    // penalty drives: the centres against their neighbours (below, omega^2 <= 2 lambda_max / m)
     // and the stretch in the breathing mode (in-phase neighbours double the contact term,
     // omega^2 = (k_eos + 2 sum k xi^2 h0^2) / M). RK2 amplifies an undamped oscillation by
     // (omega dt)^4 / 4 per step, which the report's bulk viscosity (c1 = 0.01) outweighs only
@@ -772,7 +782,16 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     StepTimes mode;
     mode.time[static_cast<int>(StepMode::acoustic)] = side_[i].h / (cl + std::sqrt(sum.relative_speed2));
     const double ksum = sum.stiffness;
-    if (ksum > 0) mode.time[static_cast<int>(StepMode::contact)] = 0.5 / std::sqrt(4.0 / 3.0 * ksum / m);
+    // Contacts: the Rayleigh quotient of the pair springs, sum_pairs k (e.(u_i - u_j))^2 <=
+    // 2 sum_pairs k ((e.u_i)^2 + (e.u_j)^2), bounds every contact frequency of the system by
+    // max_i 2 lambda_max(S_i) / m_i, S_i = sum_j k e e^T (lambda_max by Gershgorin: exact for a
+    // cubic neighbourhood, 2/3 of sum k there, and sum k for a single pair).
+    if (ksum > 0) {
+      const double* S = sum.contact_tensor;
+      const double lambda = std::max({S[0] + std::abs(S[3]) + std::abs(S[5]), S[1] + std::abs(S[3]) + std::abs(S[4]),
+                                      S[2] + std::abs(S[4]) + std::abs(S[5])});
+      mode.time[static_cast<int>(StepMode::contact)] = 0.5 / std::sqrt(2.0 * lambda / m);
+    }
     const double k_stretch = 9.0 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0;
     if (!slaved) mode.time[static_cast<int>(StepMode::breathing)] = 0.5 / std::sqrt(k_stretch / M);
     if (slaved && sum.element_stiffness > 0)

@@ -192,10 +192,12 @@ void validate_geometry(const BodyGeometry& body) {
     default:
       fail(option(body, "shape") + ": unknown shape kind " + std::to_string(static_cast<int>(body.shape)));
   }
+  // The thinnest body is one cell: a plate of size a holds one layer of cubes (a strength body
+  // keeps a cube whose body centre lies 3a/8 inside it).
   const double dim = smallest_dimension(body);
-  if (!(body.spacing < dim))
-    fail(option(body, "spacing") + " (" + fmt(body.spacing) + ") must be smaller than the body (smallest dimension " +
-         fmt(dim) + ")");
+  if (!(body.spacing <= dim * (1 + 1e-12)))
+    fail(option(body, "spacing") + " (" + fmt(body.spacing) + ") must not exceed the body's smallest dimension (" +
+         fmt(dim) + "): the thinnest body is one cell");
 }
 
 bool inside(const BodyGeometry& body, const Eigen::Vector3d& x, double margin) {

@@ -144,19 +144,21 @@ def impedance_match(flyer, target, V):
 
 
 def plate_impact_args(flyer, target, V, a, wide, flyer_cells=24, target_cells=40, half_width_cells=25,
-                      depth_cells=16, frames=4, column_cells=2):
+                      depth_cells=16, frames=4, column_cells=2, flyer_spacing=None):
     """Options of a planar plate impact along -z: a flyer of flyer_cells onto a target of
     target_cells, spacing a (cm), as a quarter model with free lateral edges half_width_cells from
-    the axis (wide) or as a column column_cells wide between mirror planes (not wide). The run ends
+    the axis (wide) or as a column column_cells wide between mirror planes (not wide). The flyer
+    has the target's spacing unless flyer_spacing is given (its thickness stays flyer_cells * a). The run ends
     when the target's shock has run depth_cells into it (frames output frames after contact)."""
     exact = impedance_match(flyer, target, V)
     w = (half_width_cells if wide else column_cells) * a
     Lf, Lt = flyer_cells * a, target_cells * a
+    af = flyer_spacing or a
     gap = a
     t_end = 10 * (gap / V + depth_cells * a / exact["Us"])  # cm over km/s, in us
     args = ["-scene_bodies", "flyer,target",
             "-flyer_shape", "box", "-flyer_size", f"{w},{w},{Lf}", "-flyer_center", f"{w / 2},{w / 2},{gap + Lf / 2}",
-            "-flyer_velocity", f"0,0,{-V}", "-flyer_material", flyer, "-flyer_spacing", str(a), "-flyer_strength",
+            "-flyer_velocity", f"0,0,{-V}", "-flyer_material", flyer, "-flyer_spacing", str(af), "-flyer_strength",
             "-target_shape", "box", "-target_size", f"{w},{w},{Lt}", "-target_center", f"{w / 2},{w / 2},{-Lt / 2}",
             "-target_material", target, "-target_spacing", str(a), "-target_strength",
             "-kessler_symmetry", "x,y", "-kessler_symmetry_origin", "0,0,0",

@@ -37,7 +37,7 @@ cases = [
     ("diameter_zero", default + ["-projectile_diameter", "0"], ["-projectile_diameter", "must be > 0"]),
     ("size_zero", default + ["-plate_size", "1,0,1"], ["-plate_size", "> 0"]),
     ("spacing_negative", collision + ["-left_spacing", "-0.03"], ["-left_spacing", "must be > 0"]),
-    ("spacing_too_large", default + ["-plate_spacing", "5"], ["-plate_spacing", "smaller than"]),
+    ("spacing_too_large", default + ["-plate_spacing", "5"], ["-plate_spacing", "must not exceed", "one cell"]),
     ("velocity_two_numbers", default + ["-projectile_velocity", "1,2"], ["-projectile_velocity", "three"]),
     ("unknown_material", default + ["-projectile_material", "unobtainium"],
      ["-projectile_material", "unknown material 'unobtainium'", "al6061t6", "tungsten"]),

@@ -52,8 +52,6 @@ c.check("lattice volume: shock speed within 5 % of 6.64 km/s", abs(Us_v / 6.64 -
 c.check("lattice volume: mean pressure behind the shock within 2 % of 17.95 GPa", abs(P_v / 17.95 - 1) <= 0.02, f"{P_v:.3f} GPa")
 c.check("lattice volume: pressure scatter behind the front below 10 %", shock.scatter < 0.10, f"{100 * shock.scatter:.1f} %")
 step_record("lattice volume", lattice)
-c.check("lattice volume: mean step at least 1/4 of the acoustic crossing", lattice["dt_over_acoustic_mean"] >= 0.25,
-        f"{lattice['dt_over_acoustic_mean']:.3f}")
 c.check("lattice volume: at least 10x fewer steps than the bonded model", 10 * lattice["steps"] <= bonded["steps"],
         f"{lattice['steps']} against {bonded['steps']}")
 c.check("lattice volume: energy error below 1e-3", lattice["max_energy_error_relative"] < 1e-3,

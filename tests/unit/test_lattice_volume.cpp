@@ -267,6 +267,21 @@ TEST(LatticeVolume, BodyInItsReferenceStateStaysAtRest) {
   EXPECT_LT(pmax, 1e-14);
 }
 
+// A plate one cell thick: one layer of 4 x 4 cubes, every particle in an element, at rest.
+TEST(LatticeVolume, PlateOneCellThickIsOneLayerOfCubesAtRest) {
+  HydroModel model = lattice_model(builtin_material("al6061t6"));
+  ParticleSet set = build_particles({block({0.1, 0.1, 0.025}, {0, 0, 0}, 0.025)}, model, nullptr);
+  EXPECT_EQ(set.size(), 5u * 5u * 2u + 4u * 4u);
+  std::vector<double> rate(set.state.size());
+  ASSERT_TRUE(model.rhs(set.view(), set.state.data(), rate.data()));
+  EXPECT_EQ(model.balance(set.view(), set.state.data()).elements, 16u);
+  EXPECT_EQ(model.lattice_particles(), set.size());
+  double fmax = 0;
+  for (std::size_t i = 0; i < set.size(); ++i)
+    fmax = std::max(fmax, Eigen::Map<const Eigen::Vector3d>(&rate[i * state::block + state::p]).norm());
+  EXPECT_LT(fmax, 1e-14);
+}
+
 // The half model (plane x = 0) gives every particle the full model's rates.
 TEST(LatticeVolume, HalfModelMatchesFullModel) {
   HydroModel full = lattice_model(builtin_material("al6061t6"));

@@ -353,7 +353,7 @@ TEST(SceneGeometry, ValidationNamesTheOption) {
   expect_message(plate, "-plate_diameter must be > 0 (got -1)");
   plate.diameter = 5;
   plate.spacing = 0.5;
-  expect_message(plate, "-plate_spacing (0.5) must be smaller than the body (smallest dimension 0.2)");
+  expect_message(plate, "-plate_spacing (0.5) must not exceed the body's smallest dimension (0.2): the thinnest body is one cell");
   plate.spacing = 0;
   expect_message(plate, "-plate_spacing must be > 0 (got 0)");
   plate.spacing = 0.05;
@@ -367,7 +367,7 @@ TEST(SceneGeometry, ValidationNamesTheOption) {
   shell.inner_diameter = 0;
   expect_message(shell, "-shell_inner_diameter must be > 0 (got 0)");
   shell.inner_diameter = 0.95;  // wall 0.025 < spacing
-  expect_message(shell, "-shell_spacing (0.05) must be smaller than the body (smallest dimension 0.025)");
+  expect_message(shell, "-shell_spacing (0.05) must not exceed the body's smallest dimension (0.025): the thinnest body is one cell");
 
   BodyGeometry rod = cylinder("rod", 1, 5, Eigen::Vector3d::Zero(), 0.1, Eigen::Vector3d::Zero());
   expect_message(rod, "-rod_axis must be a non-zero vector");
