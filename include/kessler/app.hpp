@@ -131,6 +131,7 @@ struct AppCtx {
   double last_dt = 0;          // us, the step last taken
   double stage_min_time = 0;   // min characteristic time over the stage evaluations of the step
   StepTimes stage_times;       // ... mode by mode
+  ApproachBounds stage_approach;  // ... and the approach bounds (reduced over the ranks at the step's end)
   // The step against the acoustic crossing dt_acoustic = 0.3 min h/(c_l + |v_rel|) (the 0.3 of
   // the default -kessler_cfl), over the steps taken; and how often each mode set the step.
   StepRecord step_record;

@@ -3,6 +3,7 @@
 #pragma once
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
@@ -48,9 +49,11 @@ struct EnergyBalance {
 };
 
 // What sets the stable step (method.md §7): the acoustic crossing h/(c_l + |v_rel|), the
-// contact penalty on the centres, the stretch's breathing mode, the element volumetric term.
-enum class StepMode { acoustic, contact, breathing, element };
-constexpr int step_mode_count = 4;
+// contact penalty on the centres, the stretch's breathing mode, the element volumetric term,
+// and the approach of particles that are not neighbours yet, min h / (spread of the velocities)
+// over the whole model (the application reduces it over the ranks: ApproachBounds).
+enum class StepMode { acoustic, contact, breathing, element, approach };
+constexpr int step_mode_count = 5;
 const char* step_mode_name(StepMode mode);
 // Per mode, the smallest characteristic time over the particles (infinity: no particle has it).
 struct StepTimes {
@@ -66,6 +69,27 @@ struct StepTimes {
   }
   void merge(const StepTimes& o) {
     for (int q = 0; q < step_mode_count; ++q) time[q] = std::min(time[q], o.time[q]);
+  }
+};
+
+// The owned particles' smallest radius and the box of their velocities: no two particles
+// approach faster than the box's diagonal, so a step of C h_min / diagonal lets no pair close by
+// more than C h_min, neighbours or not (a projectile still a gap away from its target).
+struct ApproachBounds {
+  double h_min = std::numeric_limits<double>::infinity();
+  std::array<double, 3> v_lo{{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                              std::numeric_limits<double>::infinity()}};
+  std::array<double, 3> v_hi{{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                              -std::numeric_limits<double>::infinity()}};
+  void merge(const ApproachBounds& o) {
+    h_min = std::min(h_min, o.h_min);
+    for (int d = 0; d < 3; ++d) v_lo[d] = std::min(v_lo[d], o.v_lo[d]), v_hi[d] = std::max(v_hi[d], o.v_hi[d]);
+  }
+  // h_min over the spread (infinity when all move alike).
+  double time() const {
+    double s2 = 0;
+    for (int d = 0; d < 3; ++d) s2 += (v_hi[d] - v_lo[d]) * (v_hi[d] - v_lo[d]);
+    return s2 > 0 ? h_min / std::sqrt(s2) : std::numeric_limits<double>::infinity();
   }
 };
 
@@ -190,6 +214,7 @@ class HydroModel {
   // The same minimum taken mode by mode over the owned particles (StepMode order): which
   // oscillation limits the step, and how far below the acoustic crossing it is.
   const StepTimes& step_times() const { return step_times_; }
+  const ApproachBounds& approach_bounds() const { return approach_; }
 
   EnergyBalance balance(const ParticleView& view, const double* X);
 
@@ -423,6 +448,7 @@ class HydroModel {
   double characteristic_time_ = 0;
   std::size_t characteristic_particle_ = 0;
   StepTimes step_times_;
+  ApproachBounds approach_;
   Trouble trouble_;
   PhaseObserver* observer_ = nullptr;
   Collective* collective_ = nullptr;

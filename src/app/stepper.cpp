@@ -31,6 +31,7 @@ PetscErrorCode FormRHS(TS ts, PetscReal t, Vec U, Vec F, void* ptr) {
   ctx->rhs_evaluations++;
   ctx->stage_min_time = std::min(ctx->stage_min_time, ctx->model->characteristic_time());
   ctx->stage_times.merge(ctx->model->step_times());
+  ctx->stage_approach.merge(ctx->model->approach_bounds());
   if (!ok && !ctx->trouble) {
     std::string who;
     PetscCall(DescribeParticle(ctx, ctx->model->trouble().index, &who));
@@ -59,6 +60,7 @@ PetscErrorCode PreStep(TS ts) {
   PetscCall(TSSetTimeStep(ts, dt));
   ctx->stage_min_time = std::numeric_limits<double>::max();
   ctx->stage_times = StepTimes{};
+  ctx->stage_approach = ApproachBounds{};
   PetscFunctionReturn(0);
 }
 
@@ -95,6 +97,21 @@ PetscErrorCode ReduceElementUpdate(AppCtx* ctx, ElementUpdate* up) {
     for (std::size_t k = 0; k + 2 < gathered.size(); k += 3) out.push_back({gathered[k], gathered[k + 1], gathered[k + 2]});
   }
   ctx->model->apply_grace_changes(all);
+  PetscFunctionReturn(0);
+}
+
+// The approach limit over all ranks: it joins the stage's times as its own mode.
+PetscErrorCode ApplyApproachLimit(AppCtx* ctx) {
+  PetscFunctionBeginUser;
+  ApproachBounds& a = ctx->stage_approach;
+  double v[7] = {a.h_min, a.v_lo[0], a.v_lo[1], a.v_lo[2], -a.v_hi[0], -a.v_hi[1], -a.v_hi[2]};
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, v, 7, MPI_DOUBLE, MPI_MIN, ctx->comm));
+  a.h_min = v[0];
+  for (int d = 0; d < 3; ++d) a.v_lo[d] = v[1 + d], a.v_hi[d] = -v[4 + d];
+  const double tau = a.time();
+  double& slot = ctx->stage_times.time[static_cast<int>(StepMode::approach)];
+  slot = std::min(slot, tau);
+  ctx->stage_min_time = std::min(ctx->stage_min_time, tau);
   PetscFunctionReturn(0);
 }
 
@@ -196,6 +213,7 @@ PetscErrorCode PostStep(TS ts) {
   // The next step follows from the stage evaluations of this one (no extra RHS pass).
   const double local_min_time = ctx->stage_min_time;
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ctx->stage_min_time, 1, MPI_DOUBLE, MPI_MIN, ctx->comm));
+  PetscCall(ApplyApproachLimit(ctx));
   PetscCall(RecordStepLimit(ctx, dt));
   const double stable = ctx->config.cfl * ctx->stage_min_time;
   ctx->next_dt = ctx->config.dt_fixed > 0 ? ctx->config.dt_fixed : stable;
@@ -254,8 +272,10 @@ PetscErrorCode InitialStep(AppCtx* ctx) {
   ctx->stage_times = StepTimes{};
   PetscReal t;
   PetscCall(TSGetTime(ctx->ts, &t));
+  ctx->stage_approach = ApproachBounds{};
   PetscCall(FormRHS(ctx->ts, t, ctx->X, ctx->work, ctx));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ctx->stage_min_time, 1, MPI_DOUBLE, MPI_MIN, ctx->comm));
+  PetscCall(ApplyApproachLimit(ctx));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, ctx->stage_times.time.data(), step_mode_count, MPI_DOUBLE, MPI_MIN, ctx->comm));
   ctx->step_record.last = ctx->stage_times.limiting();
   ctx->next_dt = ctx->config.dt_fixed > 0 ? ctx->config.dt_fixed : ctx->config.cfl * ctx->stage_min_time;

@@ -20,6 +20,7 @@ const char* step_mode_name(StepMode mode) {
     case StepMode::contact: return "contact";
     case StepMode::breathing: return "breathing";
     case StepMode::element: return "element";
+    case StepMode::approach: return "approach";
   }
   return "?";
 }
@@ -97,9 +98,11 @@ bool HydroModel::evaluate_thermo(const ParticleView& view, const double* X) {
     }
     double rho = m / (reference_volume(h0) * F * F * F);
     bool clean = std::isfinite(x[state::entropy]) && F == x[state::stretch];
-    if (rho < mm.eos->min_density() || rho > mm.eos->max_density()) {
+    // (A lower bound of 0 is exclusive: every expanded density is in range.)
+    const double rho_lo = mm.eos->min_density();
+    if (!(rho > rho_lo || (rho_lo > 0 && rho == rho_lo)) || rho > mm.eos->max_density()) {
       if (owned) flag_trouble(i, "density outside the EOS range", rho);
-      rho = std::clamp(rho, mm.eos->min_density(), mm.eos->max_density());
+      rho = std::clamp(rho, rho_lo > 0 ? rho_lo : 1e-12 * mm.material.rho0, mm.eos->max_density());
       clean = false;
     }
     const double s = std::isfinite(x[state::entropy]) ? x[state::entropy] / m : 0.0;
@@ -739,6 +742,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   double tmin = std::numeric_limits<double>::max();
   std::size_t imin = 0;
   step_times_ = StepTimes{};
+  approach_ = ApproachBounds{};
   const double xi = coef.contact_xi;
   for (std::size_t i = 0; i < n; ++i) {
     const double* x = X + i * state::block;
@@ -802,6 +806,11 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     const double t = mode[mode.limiting()];
     if (view.is_owned(i)) {  // a ghost lacks the neighbours beyond the halo
       step_times_.merge(mode);
+      approach_.h_min = std::min(approach_.h_min, side_[i].h);
+      for (int d = 0; d < 3; ++d) {
+        approach_.v_lo[d] = std::min(approach_.v_lo[d], vel_[3 * i + d]);
+        approach_.v_hi[d] = std::max(approach_.v_hi[d], vel_[3 * i + d]);
+      }
       if (t < tmin) {
         tmin = t;
         imin = i;

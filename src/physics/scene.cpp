@@ -40,7 +40,7 @@ double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef
   for (int it = 0; it < 200; ++it) {
     const double Fn = F * step;
     const double rho = m / (V0 * Fn * Fn * Fn);
-    if (rho < mm.eos->min_density() || rho > mm.eos->max_density()) break;
+    if (!(rho > mm.eos->min_density()) || rho > mm.eos->max_density()) break;
     if ((net_force(Fn) > 0) != (f1 > 0)) {
       lo = std::min(F, Fn);
       hi = std::max(F, Fn);
