@@ -29,26 +29,27 @@ struct PairCoefficients {
 struct ContactModulus {
   double a = 0;
   double da_dF = 0;
+  double d2a_dF2 = 0;
 };
 inline ContactModulus contact_modulus(double K0, double exponent, double h0, double F, bool stiffening) {
   const double A0 = pi * h0 * h0;
   const double base = K0 * A0 * A0 / reference_volume(h0);
-  if (!stiffening) return {base, 0.0};
+  if (!stiffening) return {base, 0.0, 0.0};
   const double a = base * std::pow(F, -3.0 * exponent);
-  return {a, -3.0 * exponent * a / F};
+  return {a, -3.0 * exponent * a / F, 3.0 * exponent * (3.0 * exponent + 1.0) * a / (F * F)};
 }
 
 // Pair penalty stiffness k_ij and its derivatives in the two moduli.
 struct PairStiffness {
-  double k, dk_dai, dk_daj;
+  double k, dk_dai, dk_daj, d2k_dai2, d2k_daj2;
 };
 inline PairStiffness pair_stiffness(double ai, double aj, const PairCoefficients& coef) {
   if (coef.series) {
-    const double s = ai + aj;
-    const double k = coef.contact_stiffness * ai * aj / s;
-    return {k, coef.contact_stiffness * aj * aj / (s * s), coef.contact_stiffness * ai * ai / (s * s)};
+    const double s = ai + aj, c = coef.contact_stiffness;
+    const double k = c * ai * aj / s;
+    return {k, c * aj * aj / (s * s), c * ai * ai / (s * s), -2.0 * c * aj * aj / (s * s * s), -2.0 * c * ai * ai / (s * s * s)};
   }
-  return {0.5 * coef.contact_stiffness * (ai + aj), 0.5 * coef.contact_stiffness, 0.5 * coef.contact_stiffness};
+  return {0.5 * coef.contact_stiffness * (ai + aj), 0.5 * coef.contact_stiffness, 0.5 * coef.contact_stiffness, 0.0, 0.0};
 }
 
 // What a pair needs of each of its particles, evaluated once per particle per RHS.
@@ -69,7 +70,11 @@ struct PairResult {
   double heat_to_i;         // conducted heat flow from j into i
   double contact_energy;    // 1/2 k delta^2
   double neighbour_stiffness; // k of the pair whether or not it touches now, for the stable step
+  // The overlap's terms of d2E/dF^2 on each stretch beyond k (xi h0)^2, in magnitude:
+  // 2 delta xi h0 |dk/dF| + 1/2 delta^2 |d2k/dF^2| (stable step: a soft particle deep in contact).
+  double stretch_stiffness_i, stretch_stiffness_j;
   double viscosity;         // nu (0 when out of range)
+  double conductance;       // R of the conduction (0 when out of range)
 };
 
 // Interaction of particles i and j; returns false (and leaves out untouched) when the pair is
@@ -91,20 +96,27 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
 
   out.force_i.setZero();
   out.stretch_force_i = out.stretch_force_j = 0;
+  out.stretch_stiffness_i = out.stretch_stiffness_j = 0;
   out.contact_energy = 0;
   const double delta = contact_reach - r;
   // A bound pair (contact off: most pairs of an intact lattice) skips the penalty altogether.
-  const PairStiffness k = contact ? pair_stiffness(a.modulus.a, b.modulus.a, coef) : PairStiffness{0, 0, 0};
+  const PairStiffness k = contact ? pair_stiffness(a.modulus.a, b.modulus.a, coef) : PairStiffness{0, 0, 0, 0, 0};
   out.neighbour_stiffness = k.k;
   if (contact && delta > 0) {
     out.force_i = (k.k * delta) * e;
     out.contact_energy = 0.5 * k.k * delta * delta;
     out.stretch_force_i = -(k.k * delta * coef.contact_xi * a.h0 + 0.5 * delta * delta * k.dk_dai * a.modulus.da_dF);
     out.stretch_force_j = -(k.k * delta * coef.contact_xi * b.h0 + 0.5 * delta * delta * k.dk_daj * b.modulus.da_dF);
+    const double dk_i = k.dk_dai * a.modulus.da_dF, dk_j = k.dk_daj * b.modulus.da_dF;
+    const double d2k_i = k.d2k_dai2 * a.modulus.da_dF * a.modulus.da_dF + k.dk_dai * a.modulus.d2a_dF2;
+    const double d2k_j = k.d2k_daj2 * b.modulus.da_dF * b.modulus.da_dF + k.dk_daj * b.modulus.d2a_dF2;
+    out.stretch_stiffness_i = 2.0 * delta * coef.contact_xi * a.h0 * std::abs(dk_i) + 0.5 * delta * delta * std::abs(d2k_i);
+    out.stretch_stiffness_j = 2.0 * delta * coef.contact_xi * b.h0 * std::abs(dk_j) + 0.5 * delta * delta * std::abs(d2k_j);
   }
   out.dissipation = 0;
   out.heat_to_i = 0;
   out.viscosity = 0;
+  out.conductance = 0;
   if (r <= reach) {
     const double nu = coef.viscosity * 0.5 * (a.rho_cs_A + b.rho_cs_A);
     const double w = (vi - vj).dot(e);  // normal relative velocity
@@ -113,6 +125,7 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
     out.viscosity = nu;
     const double R = coef.conduction * 0.5 * (a.rho_cs_cv_A + b.rho_cs_cv_A);
     out.heat_to_i = R * (b.theta - a.theta);
+    out.conductance = R;
   }
   return true;
 }

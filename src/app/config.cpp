@@ -284,7 +284,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   cfg.cfl = opt.positive("kessler_cfl", 0.3, "", "stable-step factor C: dt = C min over particles of h/(cs+|v_rel|) and 1/(2 omega) of the contact and stretch oscillations");
   if (cfg.cfl > 2) throw InputError("-kessler_cfl must be <= 2 (got " + format_real(cfg.cfl) + ")");
   cfg.dt_min = opt.nonnegative("kessler_dt_min", 1e-9, "us", "a stable step below this stops the run (dt collapse)");
-  cfg.energy_error_limit = opt.nonnegative("kessler_energy_error_limit", 0.1, "",
+  cfg.energy_error_limit = opt.nonnegative("kessler_energy_error_limit", 1e-3, "",
                                            "an energy error above this fraction of the initial kinetic energy (of |total| for a scene at rest) stops the run: the step is unstable for the integrator (0: never)");
   cfg.dt_fixed = opt.nonnegative("kessler_dt_fixed", 0, "us", "fixed step replacing the stable-step rule (0: off)");
   cfg.history_interval = opt.integer("kessler_history_interval", 10, "steps between history.csv lines", 1);

@@ -21,6 +21,7 @@ const char* step_mode_name(StepMode mode) {
     case StepMode::breathing: return "breathing";
     case StepMode::element: return "element";
     case StepMode::approach: return "approach";
+    case StepMode::dissipation: return "dissipation";
   }
   return "?";
 }
@@ -126,6 +127,7 @@ bool HydroModel::evaluate_thermo(const ParticleView& view, const double* X) {
       const double r = settings_.pair.contact_stiffness_strength / settings_.pair.contact_stiffness;
       side_[i].modulus.a *= r;
       side_[i].modulus.da_dF *= r;
+      side_[i].modulus.d2a_dF2 *= r;
     }
     if (clean) {
       thermo_inputs_[2 * i] = F;
@@ -553,6 +555,9 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     si.dissipation += 0.5 * r.dissipation;
     si.heat += r.heat_to_i;
     si.stiffness += r.neighbour_stiffness;
+    si.pair_stretch_stiffness += r.stretch_stiffness_i;
+    si.viscosity += r.viscosity;
+    si.conductance += r.conductance;
     double kee[6] = {0, 0, 0, 0, 0, 0};  // k e e^T
     if (r.neighbour_stiffness > 0) {
       const double dx = xyz_[3 * i] - xyz_[3 * j], dy = xyz_[3 * i + 1] - xyz_[3 * j + 1],
@@ -571,6 +576,9 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     sj.dissipation += 0.5 * r.dissipation;
     sj.heat -= r.heat_to_i;
     sj.stiffness += r.neighbour_stiffness;
+    sj.pair_stretch_stiffness += r.stretch_stiffness_j;
+    sj.viscosity += r.viscosity;
+    sj.conductance += r.conductance;
     for (int c = 0; c < 6; ++c) sj.contact_tensor[c] += kee[c];
     sj.relative_speed2 = std::max(sj.relative_speed2, w2);
   });
@@ -796,8 +804,13 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
                                       S[2] + std::abs(S[4]) + std::abs(S[5])});
       mode.time[static_cast<int>(StepMode::contact)] = 0.5 / std::sqrt(2.0 * lambda / m);
     }
-    const double k_stretch = 9.0 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0;
+    const double k_stretch = 9.0 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0 + sum.pair_stretch_stiffness;
     if (!slaved) mode.time[static_cast<int>(StepMode::breathing)] = 0.5 / std::sqrt(k_stretch / M);
+    // Viscosity and conduction decay relative velocities and temperature differences: by the
+    // same Rayleigh bound as the contacts, at rates up to 2 sum nu / m and 2 sum R / (m cv);
+    // time 1/rate (an explicit scheme is stable to rate dt = 2).
+    const double decay = 2.0 * std::max(sum.viscosity / m, sum.conductance / (m * materials_[view.material[i]].material.cv));
+    if (decay > 0) mode.time[static_cast<int>(StepMode::dissipation)] = 1.0 / decay;
     if (slaved && sum.element_stiffness > 0)
       mode.time[static_cast<int>(StepMode::element)] = 0.5 / std::sqrt(sum.element_stiffness / m);
     if (sum.in_element != 0 && !slaved)

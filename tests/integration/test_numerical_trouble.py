@@ -16,18 +16,18 @@ cases = {
     "dt_collapse": (["-kessler_dt_min", "1"], r"dt collapse at t = [0-9.e-]+ us \(step \d+\): stable step .* below -kessler_dt_min .* limited by particle id \d+ \(body '(left|right)'\)"),
     # The blow-up's step with the energy-error stop on: it comes first, naming the fixed step.
     "energy_growth_fixed_step": (["-kessler_dt_fixed", "0.01"],
-                                 r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(-kessler_dt_fixed 0.01 us\) is unstable for rk 2a"),
+                                 r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.001; the step \(-kessler_dt_fixed 0.01 us\) is unstable for rk 2a"),
     # rk 2a at five times its step on bonded elements: the stretch oscillation grows and the
-    # energy error passes the limit (0.1 of the initial kinetic energy) before anything else.
+    # energy error passes the limit (1e-3 of the initial kinetic energy) before anything else.
     "energy_growth": (["-left_strength", "-right_strength", "-kessler_element_volume", "bonded", "-kessler_cfl", "1.5"],
-                      r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(dt [0-9.e-]+ us, -kessler_cfl 1.5\) is unstable for rk 2a"),
+                      r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.001; the step \(dt [0-9.e-]+ us, -kessler_cfl 1.5\) is unstable for rk 2a"),
     # The energy error is checked at the end of the run too, not only at history lines: one
     # huge step ends the run at step 1, before the first checked line (exit 0 before); and a
     # run whose history lines are farther apart than the run is long.
     "energy_error_at_end_fixed_step": (["-kessler_dt_fixed", "10"],
-                                       r"energy error at t = [0-9.e-]+ us \(step 1\): [0-9.e+-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(-kessler_dt_fixed 10 us\) is unstable for rk 2a"),
+                                       r"energy error at t = [0-9.e-]+ us \(step 1\): [0-9.e+-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.001; the step \(-kessler_dt_fixed 10 us\) is unstable for rk 2a"),
     "energy_error_at_end_sparse_history": (["-kessler_cfl", "2", "-kessler_history_interval", "100000"],
-                                           r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e+-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.1; the step \(dt [0-9.e-]+ us, -kessler_cfl 2\) is unstable for rk 2a"),
+                                           r"energy error at t = [0-9.e-]+ us \(step \d+\): [0-9.e+-]+ of the initial kinetic energy, beyond -kessler_energy_error_limit 0.001; the step \(dt [0-9.e-]+ us, -kessler_cfl 2\) is unstable for rk 2a"),
 }
 for name, (args, pattern) in cases.items():
     out, log = k.run(name, k.opts("collision") + args, expect=None)

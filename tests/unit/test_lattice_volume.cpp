@@ -174,7 +174,7 @@ struct Scene {
   std::unique_ptr<HydroModel> model;
   ParticleSet set;
 };
-Scene impact_scene(const std::vector<SymmetryPlane>& planes) {
+Scene impact_scene(const std::vector<SymmetryPlane>& planes, bool ball_strength = true) {
   Scene s;
   std::vector<MaterialModel> mm;
   mm.emplace_back(builtin_material("al6061t6"));
@@ -190,7 +190,7 @@ Scene impact_scene(const std::vector<SymmetryPlane>& planes) {
   ball.geometry.spacing = 0.02;
   ball.material = 1;
   ball.velocity = Eigen::Vector3d(0, 0, -0.3);
-  ball.strength = true;
+  ball.strength = ball_strength;
   s.set = build_particles({plate, ball}, *s.model, nullptr);
   std::mt19937 gen(17);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -250,6 +250,20 @@ TEST_P(LatticeEnergy, RightHandSideConservesEnergyAndMomentum) {
   EXPECT_LT(force.norm(), 1e-13 * fscale);
 }
 INSTANTIATE_TEST_SUITE_P(FullAndQuarterModel, LatticeEnergy, ::testing::Bool());
+
+// A hydrodynamic ball (its particles breathe on their own) pressed into the lattice plate: the
+// pairs between a free stretch and a lattice-held one conserve energy too.
+TEST(LatticeVolume, RightHandSideConservesEnergyWithAHydrodynamicBall) {
+  Scene s = impact_scene({}, false);
+  std::vector<double> rate(s.set.state.size());
+  ASSERT_TRUE(s.model->rhs(s.set.view(), s.set.state.data(), rate.data()));
+  double scale = 0;
+  for (std::size_t i = 0; i < s.set.size(); ++i)
+    for (int d = 0; d < 3; ++d)
+      scale += std::abs(s.set.state[i * state::block + state::p + d] * rate[i * state::block + state::p + d]) / s.set.mass[i];
+  const double dEdt = energy_rate(*s.model, s.set, rate, 1e-6);
+  EXPECT_LT(std::abs(dEdt), 1e-7 * scale) << "dE/dt " << dEdt << " of gross power " << scale;
+}
 
 TEST(LatticeVolume, BodyInItsReferenceStateStaysAtRest) {
   HydroModel model = lattice_model(builtin_material("al6061t6"));
