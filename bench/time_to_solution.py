@@ -7,7 +7,8 @@ strength on, BCC spacing 0.0315 cm (about 87,700 particles), the sphere starting
 the plate. Each model runs to the same simulated time (-ts_max_time, default 0.3 us: contact
 and the first 0.28 us of penetration), and the script reads summary.json: steps, wall time,
 steps per simulated us, mean dt / dt_acoustic, the energy error, and the simulated
-particle-us per wall second (particles x simulated us / wall s), the figure a user waits on.
+particle-us per second of the time loop (particles x simulated us / summary.json's wall_time_s),
+the figure a user waits on; the whole process's wall time is given too.
 
     /usr/bin/python3 bench/time_to_solution.py [build/kessler] [--time 0.3]
         [--models lattice,bonded] [--workdir DIR] [--markdown FILE]
@@ -82,15 +83,16 @@ def main():
             wall = time.monotonic() - t0
             with open(os.path.join(out, "summary.json")) as f:
                 s = json.load(f)
+            run = s["wall_time_s"]  # the time loop (the scene's build and the first output excluded)
             rows.append([m, s["particles"], s["steps"], f"{s['steps_per_us']:.0f}", f"{s['dt_over_acoustic_mean']:.3f}",
-                         f"{wall:.1f}", f"{s['particles'] * opt.time / wall:.3g}", f"{s['max_energy_error_relative']:.1e}",
-                         f"{load:.2f}"])
+                         f"{wall:.1f}", f"{run:.1f}", f"{s['particles'] * opt.time / run:.3g}",
+                         f"{s['max_energy_error_relative']:.1e}", f"{load:.2f}"])
             print(" | ".join(str(c) for c in rows[-1]), flush=True)
     finally:
         if not opt.workdir:
             shutil.rmtree(work, ignore_errors=True)
-    header = ["model", "particles", "steps", "steps/us", "dt/dt_acoustic", "wall s", "particle-us per wall s",
-              "energy error", "load before"]
+    header = ["model", "particles", "steps", "steps/us", "dt/dt_acoustic", "wall s", "time loop s",
+              "particle-us per time-loop s", "energy error", "load before"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
     emit(lines, opt.markdown)
