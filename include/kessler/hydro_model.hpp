@@ -51,10 +51,9 @@ struct EnergyBalance {
 // What sets the stable step (method.md §7): the acoustic crossing h/(c_l + |v_rel|), the
 // contact penalty on the centres, the stretch's breathing mode, the element volumetric term,
 // the approach of particles that are not neighbours yet, min h / (spread of the velocities)
-// over the whole model (the application reduces it over the ranks: ApproachBounds), and the
-// pairs' viscosity and conduction (explicit decay; a gas particle against a solid one).
-enum class StepMode { acoustic, contact, breathing, element, approach, dissipation };
-constexpr int step_mode_count = 6;
+// over the whole model (the application reduces it over the ranks: ApproachBounds).
+enum class StepMode { acoustic, contact, breathing, element, approach };
+constexpr int step_mode_count = 5;
 const char* step_mode_name(StepMode mode);
 // Per mode, the smallest characteristic time over the particles (infinity: no particle has it).
 struct StepTimes {
@@ -430,7 +429,6 @@ class HydroModel {
     double stiffness;          // sum of the pair penalty stiffnesses (stable step)
     double contact_tensor[6];  // sum of k e e^T over the pairs (xx, yy, zz, xy, yz, zx; stable step)
     double pair_stretch_stiffness;  // the overlaps' further terms on the stretch (PairResult)
-    double viscosity, conductance;  // sums of the pairs' nu and R (stable step of the dissipation)
     double relative_speed2;    // largest squared speed relative to a neighbour (stable step)
     double element_stiffness;  // of the volumetric term, on the centre and on the stretch
     double stretch_stiffness;

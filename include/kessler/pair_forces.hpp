@@ -74,7 +74,6 @@ struct PairResult {
   // 2 delta xi h0 |dk/dF| + 1/2 delta^2 |d2k/dF^2| (stable step: a soft particle deep in contact).
   double stretch_stiffness_i, stretch_stiffness_j;
   double viscosity;         // nu (0 when out of range)
-  double conductance;       // R of the conduction (0 when out of range)
 };
 
 // Interaction of particles i and j; returns false (and leaves out untouched) when the pair is
@@ -116,7 +115,6 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
   out.dissipation = 0;
   out.heat_to_i = 0;
   out.viscosity = 0;
-  out.conductance = 0;
   if (r <= reach) {
     const double nu = coef.viscosity * 0.5 * (a.rho_cs_A + b.rho_cs_A);
     const double w = (vi - vj).dot(e);  // normal relative velocity
@@ -125,7 +123,6 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
     out.viscosity = nu;
     const double R = coef.conduction * 0.5 * (a.rho_cs_cv_A + b.rho_cs_cv_A);
     out.heat_to_i = R * (b.theta - a.theta);
-    out.conductance = R;
   }
   return true;
 }

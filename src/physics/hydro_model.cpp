@@ -21,7 +21,6 @@ const char* step_mode_name(StepMode mode) {
     case StepMode::breathing: return "breathing";
     case StepMode::element: return "element";
     case StepMode::approach: return "approach";
-    case StepMode::dissipation: return "dissipation";
   }
   return "?";
 }
@@ -556,8 +555,6 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     si.heat += r.heat_to_i;
     si.stiffness += r.neighbour_stiffness;
     si.pair_stretch_stiffness += r.stretch_stiffness_i;
-    si.viscosity += r.viscosity;
-    si.conductance += r.conductance;
     double kee[6] = {0, 0, 0, 0, 0, 0};  // k e e^T
     if (r.neighbour_stiffness > 0) {
       const double dx = xyz_[3 * i] - xyz_[3 * j], dy = xyz_[3 * i + 1] - xyz_[3 * j + 1],
@@ -577,8 +574,6 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     sj.heat -= r.heat_to_i;
     sj.stiffness += r.neighbour_stiffness;
     sj.pair_stretch_stiffness += r.stretch_stiffness_j;
-    sj.viscosity += r.viscosity;
-    sj.conductance += r.conductance;
     for (int c = 0; c < 6; ++c) sj.contact_tensor[c] += kee[c];
     sj.relative_speed2 = std::max(sj.relative_speed2, w2);
   });
@@ -806,11 +801,6 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     }
     const double k_stretch = 9.0 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0 + sum.pair_stretch_stiffness;
     if (!slaved) mode.time[static_cast<int>(StepMode::breathing)] = 0.5 / std::sqrt(k_stretch / M);
-    // Viscosity and conduction decay relative velocities and temperature differences: by the
-    // same Rayleigh bound as the contacts, at rates up to 2 sum nu / m and 2 sum R / (m cv);
-    // time 1/rate (an explicit scheme is stable to rate dt = 2).
-    const double decay = 2.0 * std::max(sum.viscosity / m, sum.conductance / (m * materials_[view.material[i]].material.cv));
-    if (decay > 0) mode.time[static_cast<int>(StepMode::dissipation)] = 1.0 / decay;
     if (slaved && sum.element_stiffness > 0)
       mode.time[static_cast<int>(StepMode::element)] = 0.5 / std::sqrt(sum.element_stiffness / m);
     if (sum.in_element != 0 && !slaved)
