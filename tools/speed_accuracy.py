@@ -33,11 +33,12 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(ROOT, "tests", "integration"))
 import kessler_testlib as kt  # noqa: E402
 
-LATTICE = "-kessler_element_volume lattice"
+LATTICE = "-kessler_element_volume lattice"  # the default, named so that the sets read alike
+BONDED = "-kessler_element_volume bonded"
 SETS = {
-    "bonded": "",
-    "bonded rk4 cfl1.5": "-ts_rk_type 4 -kessler_cfl 1.5",
-    "bonded inertia16": "-kessler_stretch_inertia_scale 16",
+    "bonded": BONDED,
+    "bonded rk4 cfl1.5": BONDED + " -ts_rk_type 4 -kessler_cfl 1.5",
+    "bonded inertia16": BONDED + " -kessler_stretch_inertia_scale 16",
     "lattice c3=100 M": LATTICE + " -kessler_contact_stiffness_strength 100 -kessler_stretch_inertia_scale 1",
     "lattice c3=100": LATTICE + " -kessler_contact_stiffness_strength 100",
     "lattice": LATTICE,
