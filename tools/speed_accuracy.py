@@ -4,7 +4,7 @@
   /usr/bin/python3 tools/speed_accuracy.py [--exe build/kessler] [--out speed_accuracy]
          [--set NAME="OPTIONS" ...] [--only NAME,...] [--problems planar,collision,default]
 
-The sets named "bonded ..." run the default bonded volumetric penalty; "lattice ..." the lattice
+The sets named "bonded ..." run the bonded volumetric penalty; "lattice ..." the (default) lattice
 volume (docs/method.md §2a), "c3=100" with the
 bonded model's contact coefficient for bodies with strength, "M" without the stretch's mass
 scaling. Each option set runs on each problem (one kessler process at a time); the CSV has one row per

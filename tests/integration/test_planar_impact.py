@@ -2,8 +2,9 @@
 behind the shock the mean pressure is 17.95 GPa and the shock moves at 6.64 km/s (both within
 5 %). The column is confined by mirror planes, so the motion is 1-D.
 
-The bodies have their (default) bonded strength elements, which tie the particle Jacobians to
-the lattice volume: the particle EOS then gives the Hugoniot. The same column without elements
+With the bonded strength elements (-kessler_element_volume bonded), which tie the particle
+Jacobians to the lattice volume, the particle EOS gives the Hugoniot; with the default lattice
+volume the lattice sets the particles' volume (checked below, with its step count). The same column without elements
 (the contact lattice alone, -flyer_strength false -target_strength false) follows the lattice
 Hugoniot instead, Us ~ c + 0.4 up (README, "Known deviations"); the test checks that too, so it
 fails if the elements stop carrying the volumetric response.

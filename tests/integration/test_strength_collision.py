@@ -7,8 +7,8 @@ oscillation sets the step, and rk 4 is stable on it to omega dt = 2.8, rk 2a onl
 with the report's damping), must be stable and conserve energy as well, and land near rk 5dp:
 its five times larger steps apply the once-per-step plastic flow less often, which is the
 price stated in the README (measured +4 % plastic work). Those three run the bonded model
-(the default, named: -kessler_element_volume bonded); the lattice volume runs under rk 2a and
-rk 5dp with the same conservation checks."""
+(-kessler_element_volume bonded); the default lattice volume runs under rk 2a and rk 5dp with
+the same conservation checks."""
 import numpy as np
 
 import kessler_testlib as kt
