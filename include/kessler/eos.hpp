@@ -61,20 +61,14 @@ class IdealGasEos final : public Eos {
 // solution of the linear ODE de_s/deta = gamma0 e_s + P_H/rho0 - gamma0 e_H, Gauss-Legendre
 // quadrature per interval) and stored as quintic Hermite polynomials on a uniform grid in eta, so
 // P and cs2 are the analytic derivatives of the returned e (thermodynamically exact to round-off).
-// Valid for rho in (0, rho0 / (1 - 0.9/s1)] (and <= 0.97 of the singular compression).
-// Expanded states, eta < expanded_eta (rho < rho0/1.1): the tension isentrope c0^2 eta^2/2 (its
-// pressure rho0 c0^2 eta grows without bound) gives way, C2, to e_c = E + A w + B w^2,
-// w = exp(expanded_kappa (eta - expanded_eta)): the cold tension peaks (-0.245 rho0 c0^2 at
-// rho = 0.68 rho0) and returns to 0 as rho -> 0, and the energy to the cohesive energy
-// E = 0.327 c0^2 (al6061t6 9.0 MJ/kg, cu_ofhc 5.1, tungsten 5.3; heats of vaporization 10.9, 4.7,
-// 4.5). The thermal part keeps Gruneisen's Gamma at its value there, Gamma_x = gamma0 rho0/rho_x
-// (Gamma rho = gamma0 rho0 would cool an expanding state as exp(gamma0 eta), without bound): a
-// gas-like P_th = Gamma_x rho e_th (e and P continuous at rho_x, cs2 jumps by rho dGamma/drho e_th).
-// Debris clouds expand to vapour densities with it.
+// Valid for rho in (0, rho0 / (1 - 0.9/s1)] (and <= 0.97 of the singular compression). The table
+// covers eta >= expanded_eta; below it (rho < rho0/3.33) the tension isentrope is evaluated in
+// closed form, e_s = c0^2 eta^2 / 2 (exact for P_H = rho0 c0^2 eta), so an expanding particle
+// stays in range: its tension grows with the expansion and costs it energy, and only a state
+// that has the energy goes on expanding.
 class MieGruneisenEos final : public Eos {
  public:
-  static constexpr double expanded_eta = -0.1;
-  static constexpr double expanded_kappa = 1.5;
+  static constexpr double expanded_eta = 1.0 - 1.0 / 0.3;
   explicit MieGruneisenEos(const Material& material, int intervals_per_unit_eta = 512);
   ThermoState evaluate(double rho, double s) const override;
   double entropy(double rho, double theta) const override;
@@ -89,8 +83,6 @@ class MieGruneisenEos final : public Eos {
   std::vector<Interval> coef_;
   double rho0_, theta0_, cv_, inv_cv_, gamma0_, c0_;
   double rho_min_, rho_max_;
-  double expanded_E_ = 0, expanded_A_ = 0, expanded_B_ = 0;
-  double theta_x_ = 0, inv_x_x_ = 0, gamma_x_ = 0;
   double eta_lo_, h_, inv_h_;  // table grid: eta_lo + i h, i = 0..coef_.size()
   double cs2_floor_;
 };

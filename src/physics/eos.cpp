@@ -133,27 +133,12 @@ MieGruneisenEos::MieGruneisenEos(const Material& m, int intervals_per_unit_eta)
   inv_cv_ = 1.0 / cv_;
   cs2_floor_ = 1e-6 * c0_ * c0_;
 
-  // Valid range: every expanded density (rho > 0; the expanded branch below eta_x); compression
-  // capped at eta = 0.9/s1 (P_H is singular at eta = 1/s1) and at 0.97 of the singular density
-  // rho0 s1/(s1 - 1). The table covers [eta_x, eta_max].
+  // Valid range: every expanded density (rho > 0; below the table, eta < expanded_eta, the
+  // tension isentrope's closed form); compression capped at eta = 0.9/s1 (P_H is singular at
+  // eta = 1/s1) and at 0.97 of the singular density rho0 s1/(s1 - 1).
   const double eta_min = expanded_eta;
   const double eta_max = 0.9 / std::max(m.s1, 1.0);
   rho_min_ = 0.0;
-  // Expanded branch, eta < eta_x: e_c = E + A w + B w^2, w = exp(kappa (eta - eta_x)), with A, B
-  // and E matching e_s = c0^2 eta^2 / 2 (the tension isentrope, exact) and its first two
-  // derivatives at eta_x, so e is C2 there; the cold pressure rho0 de_c/deta < 0 returns to 0 as
-  // rho -> 0 and e_c to the cohesive energy E.
-  {
-    const double c02 = c0_ * c0_, k = expanded_kappa;
-    const double e1 = c02 * expanded_eta, e2 = c02;
-    expanded_B_ = 0.5 * (e2 / (k * k) - e1 / k);
-    expanded_A_ = e1 / k - 2.0 * expanded_B_;
-    expanded_E_ = 0.5 * c02 * expanded_eta * expanded_eta - expanded_A_ - expanded_B_;
-    // Thermal: theta_ref = theta_x (x / x_x)^(-Gamma_x), x = rho0/rho, Gamma_x = gamma0 rho0/rho_x.
-    theta_x_ = theta0_ * std::exp(gamma0_ * expanded_eta);
-    inv_x_x_ = 1.0 / (1.0 - expanded_eta);
-    gamma_x_ = gamma0_ * (1.0 - expanded_eta);
-  }
   rho_max_ = rho0_ / (1.0 - eta_max);
   if (m.s1 > 1.0) rho_max_ = std::min(rho_max_, 0.97 * rho0_ * m.s1 / (m.s1 - 1.0));
 
@@ -216,10 +201,11 @@ ThermoState MieGruneisenEos::evaluate(double rho, double s) const {
 
   double es, des, d2es;
   if (eta < expanded_eta) {
-    const double k = expanded_kappa, w = std::exp(k * (eta - expanded_eta));
-    es = expanded_E_ + w * (expanded_A_ + w * expanded_B_);
-    des = k * w * (expanded_A_ + 2.0 * w * expanded_B_);
-    d2es = k * k * w * (expanded_A_ + 4.0 * w * expanded_B_);
+    // With P_H = rho0 c0^2 eta in tension the isentrope is exactly e_s = c0^2 eta^2 / 2.
+    const double c02 = c0_ * c0_;
+    es = 0.5 * c02 * eta * eta;
+    des = c02 * eta;
+    d2es = c02;
   } else {
     const double u = (eta - eta_lo_) * inv_h_;
     const std::size_t last = coef_.size() - 1;
@@ -231,23 +217,17 @@ ThermoState MieGruneisenEos::evaluate(double rho, double s) const {
     d2es = (2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]))) * (inv_h_ * inv_h_);
   }
 
-  // Thermal part: e_th = cv theta_ref(eta) (exp(s/cv) - 1), theta_ref = theta0 exp(gamma0 eta)
-  // (Gamma rho = gamma0 rho0), so d e_th/d eta = gamma0 e_th; expanded, Gamma keeps its value at
-  // eta_x, theta_ref ~ rho^Gamma_x (a gas-like P_th = Gamma_x rho e_th, no exponential underflow).
-  // expm1 keeps P(rho0, 0) = 0 exactly and small s accurate.
-  const bool expanded = eta < expanded_eta;
-  const double theta_ref = expanded ? theta_x_ * std::pow(x * inv_x_x_, -gamma_x_) : theta0_ * std::exp(gamma0_ * eta);
+  // Thermal part: e_th = cv theta_ref(eta) (exp(s/cv) - 1), theta_ref = theta0 exp(gamma0 eta);
+  // d e_th/d eta = gamma0 e_th. expm1 keeps P(rho0, 0) = 0 exactly and small s accurate.
+  const double theta_ref = theta0_ * std::exp(gamma0_ * eta);
   const double g = std::expm1(s * inv_cv_);
   const double e_th = cv_ * theta_ref * g;
-  // d e_th/d eta and d2 e_th/d eta2 over e_th.
-  const double d1 = expanded ? gamma_x_ / x : gamma0_;
-  const double d2 = expanded ? gamma_x_ * (gamma_x_ + 1.0) / (x * x) : gamma0_ * gamma0_;
 
   ThermoState st;
   st.e = es + e_th;
-  st.P = rho0_ * (des + d1 * e_th);                 // rho0 de/deta = rho^2 de/drho
-  st.theta = theta_ref + theta_ref * g;             // de/ds
-  const double cs2 = x * x * (d2es + d2 * e_th);    // (rho0/rho^2) dP/deta
+  st.P = rho0_ * (des + gamma0_ * e_th);                          // rho0 de/deta = rho^2 de/drho
+  st.theta = theta_ref + theta_ref * g;                           // de/ds
+  const double cs2 = x * x * (d2es + gamma0_ * gamma0_ * e_th);   // (rho0/rho^2) dP/deta
   st.cs2 = cs2 > cs2_floor_ ? cs2 : cs2_floor_;
   st.cv = cv_;
   return st;
@@ -258,7 +238,6 @@ double MieGruneisenEos::entropy(double rho, double theta) const {
   if (!(theta > 0.0 && std::isfinite(theta)))
     throw std::domain_error("Mie-Gruneisen EOS of '" + name_ + "': temperature must be positive and finite");
   const double eta = 1.0 - rho0_ / rho;
-  if (eta < expanded_eta) return cv_ * (std::log(theta / theta_x_) + gamma_x_ * std::log((1.0 - eta) * inv_x_x_));
   return cv_ * (std::log(theta / theta0_) - gamma0_ * eta);
 }
 

@@ -1,11 +1,10 @@
 """Stability at the extremes: a matrix of short impacts of a sphere (0.24 cm, 3 cells in radius)
 onto a plate (0.8 x 0.8 cm, two cells thick or one), half models on the plane of incidence, with
-the default model, over impact speed (0.1-50 km/s), obliquity (0-70 degrees, and 85 at 3x the factor), the step factor
+the default model, over impact speed (0.1-50 km/s), obliquity (0-85 degrees), the step factor
 (-kessler_cfl 0.1 to 3x the default 0.3), a plate one cell thick, tungsten onto aluminium and
 aluminium onto tungsten (density ratio 7). Each runs until the projectile has descended plate
-thickness + its diameter + the gap (at most 5 us). (Two cases are not in the matrix because they
-fail, README "Known deviations": a gas ball against the plate, and 85 degrees at the default
-factor, whose energy error jumps at 4.8 us; 85 degrees at -kessler_cfl 0.9 is in it.)
+thickness + its diameter + the gap (at most 5 us). (A gas ball against the plate is not in the
+matrix: it fails, README "Known deviations".)
 
 - At -kessler_cfl up to the default every run reaches its end time with exit 0 and an energy
   error at most 1e-3 of the initial kinetic energy.
@@ -52,7 +51,7 @@ def scene(V, angle=0.0, projectile="al6061t6", plate="al6061t6", plate_cells=2, 
 
 
 cases = [(f"speed {V} km/s", dict(V=V)) for V in (0.1, 1.0, 4.0, 10.0, 20.0, 50.0)]
-cases += [(f"obliquity {th} deg at 6 km/s", dict(V=6.0, angle=th)) for th in (45, 70)]
+cases += [(f"obliquity {th} deg at 6 km/s", dict(V=6.0, angle=th)) for th in (45, 70, 85)]
 cases += [("plate one cell thick at 6 km/s", dict(V=6.0, plate_cells=1)),
           ("plate one cell thick at 20 km/s", dict(V=20.0, plate_cells=1)),
           ("tungsten onto aluminium at 20 km/s", dict(V=20.0, projectile="tungsten")),

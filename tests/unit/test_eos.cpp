@@ -213,18 +213,17 @@ TEST(MieGruneisenEos, OutsideValidRangeThrowsDomainError) {
   }
 }
 
-// The expanded branch (rho < rho0/1.1): thermodynamically consistent (P = rho^2 de/drho,
-// theta = de/ds, cs2 = dP/drho by finite differences) down to vapour densities; C2 where it
-// meets the table (e, P and cs2 continuous); its cold tension bounded by 0.25 rho0 c0^2 and gone
-// as rho -> 0, with the energy rising to the cohesive energy 0.327 c0^2; no energy from nothing
-// along an isentrope (e - e(rho0) = -integral P dV, checked by quadrature).
-TEST(MieGruneisenEos, ExpandedBranchIsConsistentBoundedAndJoinsTheTableSmoothly) {
+// Below the table (rho < 0.3 rho0) the tension isentrope in closed form: thermodynamically
+// consistent (P = rho^2 de/drho, theta = de/ds, cs2 = dP/drho by finite differences) down to
+// 0.01 rho0; continuous with the table (e, P, cs2); the cold pressure rho0 c0^2 eta; and no
+// energy from nothing along an isentrope (e - e(rho0) = -integral P dV by quadrature).
+TEST(MieGruneisenEos, BelowTheTableTheTensionIsentropeIsExactAndConsistent) {
   for (const char* name : {"al6061t6", "cu_ofhc", "tungsten"}) {
     SCOPED_TRACE(name);
     const Material m = builtin(name);
     const auto eos = make_eos(m);
     const double K0 = m.rho0 * m.c0 * m.c0, c02 = m.c0 * m.c0;
-    for (double r : {0.85, 0.5, 0.2, 0.05, 1e-3}) {
+    for (double r : {0.2, 0.05, 0.01}) {
       const double rho = r * m.rho0;
       for (double T : {300.0, 3000.0, 20000.0}) {
         const double s = eos->entropy(rho, T);
@@ -233,37 +232,25 @@ TEST(MieGruneisenEos, ExpandedBranchIsConsistentBoundedAndJoinsTheTableSmoothly)
         const double d = 1e-5 * rho;
         const ThermoState p = eos->evaluate(rho + d, s), q = eos->evaluate(rho - d, s);
         EXPECT_LE(rel_diff(st.P, rho * rho * (p.e - q.e) / (2 * d), 1e-9 * K0), 1e-6) << "r " << r << " T " << T;
-        // Between the tension peak and vapour dP/drho < 0 (the spinodal region): cs2 is floored.
-        const double dPdrho = (p.P - q.P) / (2 * d);
-        if (dPdrho > 1e-3 * c02) EXPECT_LE(rel_diff(st.cs2, dPdrho, 0.0), 1e-5) << "r " << r << " T " << T;
-        else EXPECT_LE(st.cs2, 1e-3 * c02) << "r " << r << " T " << T;
+        EXPECT_LE(rel_diff(st.cs2, (p.P - q.P) / (2 * d), 0.0), 1e-5) << "r " << r << " T " << T;
         const double ds = 1e-4 * m.cv;
         EXPECT_LE(rel_diff(st.theta, (eos->evaluate(rho, s + ds).e - eos->evaluate(rho, s - ds).e) / (2 * ds), 0.0), 1e-6);
       }
+      // On the reference isentrope (s = 0) the pressure is the cold tension rho0 c0^2 eta.
+      const double eta = 1 - m.rho0 / rho;
+      EXPECT_NEAR(eos->evaluate(rho, 0.0).P, K0 * eta, 1e-12 * K0 * std::abs(eta));
     }
-    // Where the branch meets the table: e and P continuous; cs2 too for the cold part (C2).
+    // Where the closed form meets the table: e, P and cs2 continuous.
     const double rho_x = m.rho0 / (1 - MieGruneisenEos::expanded_eta);
     for (double T : {300.0, 3000.0}) {
       const double s = eos->entropy(rho_x, T);
       const ThermoState below = eos->evaluate(rho_x * (1 - 1e-12), s), above = eos->evaluate(rho_x * (1 + 1e-12), s);
       EXPECT_NEAR(below.e, above.e, 1e-9 * c02);
       EXPECT_NEAR(below.P, above.P, 1e-8 * K0);
-      if (T == 300.0) EXPECT_NEAR(below.cs2, above.cs2, 5e-3 * c02);
+      EXPECT_NEAR(below.cs2, above.cs2, 1e-7 * c02);
     }
-    {
-      const double s_cold = 0;  // the reference isentrope, e_th = 0: the cold part alone
-      const ThermoState below = eos->evaluate(rho_x * (1 - 1e-12), s_cold), above = eos->evaluate(rho_x * (1 + 1e-12), s_cold);
-      EXPECT_NEAR(below.cs2, above.cs2, 1e-6 * c02);
-    }
-    // The cold curve (s at 300 K and rho0): tension bounded, gone at vapour densities.
-    const double s0 = eos->entropy(m.rho0, 300.0);
-    double most_tension = 0;
-    for (double r = 0.95; r > 1e-4; r *= 0.97) most_tension = std::min(most_tension, eos->evaluate(r * m.rho0, s0).P);
-    EXPECT_LT(most_tension, -0.2 * K0);
-    EXPECT_GT(most_tension, -0.25 * K0);
-    EXPECT_LT(std::abs(eos->evaluate(1e-4 * m.rho0, s0).P), 1e-5 * K0);
-    EXPECT_NEAR(eos->evaluate(1e-6 * m.rho0, s0).e - eos->evaluate(m.rho0, s0).e, 0.327 * c02, 0.01 * c02);
     // Work along the isentrope from rho0 to 0.01 rho0 (Simpson in ln rho): e(rho) - e(rho0) = int P/rho dln rho.
+    const double s0 = eos->entropy(m.rho0, 300.0);
     const int n = 4000;
     const double a = std::log(m.rho0), b = std::log(0.01 * m.rho0), h = (b - a) / n;
     double work = 0;
@@ -273,7 +260,8 @@ TEST(MieGruneisenEos, ExpandedBranchIsConsistentBoundedAndJoinsTheTableSmoothly)
       work += w * eos->evaluate(rho, s0).P / rho;
     }
     work *= h / 3;
-    EXPECT_NEAR(eos->evaluate(0.01 * m.rho0, s0).e - eos->evaluate(m.rho0, s0).e, work, 1e-6 * c02);
+    const double de = eos->evaluate(0.01 * m.rho0, s0).e - eos->evaluate(m.rho0, s0).e;
+    EXPECT_NEAR(de, work, 1e-6 * std::abs(de));
   }
 }
 
