@@ -231,13 +231,15 @@ inline Eigen::Matrix3d symmetric(const double s[6]) {
   return m;
 }
 
-// (A xi)_r, A the centroid's (dX/dxi)^(-1) / 8: the weight of mode (1, 2, 4)_r in F xi.
-inline double centre_tie_eta(const ElementReference& ref, const Eigen::Vector3d& xi, int r) {
-  return ref.centroid_A[r][0] * xi[0] + ref.centroid_A[r][1] * xi[1] + ref.centroid_A[r][2] * xi[2];
+// eta = A xi, A the centroid's (dX/dxi)^(-1) / 8: the weights of modes 1, 2, 4 in F xi.
+inline std::array<double, 3> centre_tie_eta(const ElementReference& ref, const Eigen::Vector3d& xi) {
+  std::array<double, 3> eta;
+  for (int r = 0; r < 3; ++r) eta[r] = ref.centroid_A[r][0] * xi[0] + ref.centroid_A[r][1] * xi[1] + ref.centroid_A[r][2] * xi[2];
+  return eta;
 }
 
 // t = xbar + F xi - x_8 from the modes c of the corners relative to the body centre.
-inline void tie_vector(const double c[8][3], const double eta[3], double t[3]) {
+inline void tie_vector(const double c[8][3], const std::array<double, 3>& eta, double t[3]) {
   for (int i = 0; i < 3; ++i) t[i] = 0.125 * c[0][i] + eta[0] * c[1][i] + eta[1] * c[2][i] + eta[2] * c[4][i];
 }
 
@@ -344,9 +346,7 @@ Eigen::Vector3d centre_tie_vector(const ElementReference& ref, const std::array<
   double c[8][3], t[3];
   relative_corners(x, c);
   to_modes(c);
-  const double eta[3] = {centre_tie_eta(ref, tie_offset, 0), centre_tie_eta(ref, tie_offset, 1),
-                         centre_tie_eta(ref, tie_offset, 2)};
-  tie_vector(c, eta, t);
+  tie_vector(c, centre_tie_eta(ref, tie_offset), t);
   return Eigen::Vector3d(t[0], t[1], t[2]);
 }
 
@@ -434,8 +434,7 @@ __attribute__((always_inline)) inline ElementResult response(const ElementRefere
   // modes, xbar - x_8 = c_0 / 8 and F xi_p = sum_r (A xi_p)_r c_(1,2,4)_r.
   if (centre_tie > 0) {
     double t[3];
-    const double eta[3] = {centre_tie_eta(ref, internal.tie_offset, 0), centre_tie_eta(ref, internal.tie_offset, 1),
-                           centre_tie_eta(ref, internal.tie_offset, 2)};
+    const std::array<double, 3> eta = centre_tie_eta(ref, internal.tie_offset);
     tie_vector(c, eta, t);
     const double k = centre_tie * (1.0 - internal.d);
     out.deviatoric_energy += 0.5 * k * (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);

@@ -250,8 +250,8 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     // return only lowers its energy and is kept).
     ElementInputs after = in;
     after.internal = next;
-    const bool damage_grows = next.d != in.internal.d || next.D != in.internal.D;
-    ElementResult r1 = after_flow && !damage_grows ? *after_flow : respond(view, e, after);
+    const bool damage_grew = next.d != in.internal.d || next.D != in.internal.D;
+    ElementResult r1 = after_flow && !damage_grew ? *after_flow : respond(view, e, after);
     double released = W0 - (r1.deviatoric_energy + r1.volumetric_energy);
     if (released < 0 && next.plastic_strain != in.internal.plastic_strain) {
       after_flow.reset();
@@ -270,7 +270,9 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
       opened = 0;
     }
     remember_response(e, after, r1);  // after.internal is the final next
-    if (next.plastic_strain != in.internal.plastic_strain || next.tie_offset != in.internal.tie_offset) tally.yielded++;
+    // (After the drop above.)
+    const bool flowed = next.plastic_strain != in.internal.plastic_strain || next.tie_offset != in.internal.tie_offset;
+    if (flowed) tally.yielded++;
     if (erodes) {
       tally.eroded++;
       if (settings_.lattice) {
@@ -286,8 +288,6 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
     }
     released = std::max(released, 0.0);
     // Book-keeping of the two sources (a third response only when both acted).
-    const bool flowed = next.plastic_strain != in.internal.plastic_strain || next.tie_offset != in.internal.tie_offset;
-    const bool damage_grew = next.d != in.internal.d || next.D != in.internal.D;
     double plastic_part = flowed ? released : 0.0;
     if (flowed && damage_grew) {
       ElementInputs plastic_only = in;

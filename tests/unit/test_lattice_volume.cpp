@@ -72,16 +72,42 @@ TEST(LatticeVolume, SubElementVolumeGradientsMatchFiniteDifferences) {
   }
 }
 
+// A cube element of edge a under the linear field A X + b (A near the identity): the tie tests' element.
+struct LinearFieldElement {
+  ElementReference ref;
+  Eigen::Matrix3d A;
+  std::array<Eigen::Vector3d, 9> x;
+};
+LinearFieldElement linear_field_element(double a) {
+  LinearFieldElement el{make_element_reference(cube_element_positions(Eigen::Vector3d::Zero(), a)), Eigen::Matrix3d(), {}};
+  el.A << 1.02, 0.01, -0.03, 0.005, 0.97, 0.02, 0.01, -0.015, 1.01;
+  el.x = cube_element_positions(Eigen::Vector3d::Zero(), a);
+  for (auto& p : el.x) p = el.A * p + Eigen::Vector3d(0.3, -0.1, 0.2);
+  return el;
+}
+
+// The centre forces of r are minus the gradient of energy(x) by central differences.
+template <class Energy>
+void expect_forces_are_minus_gradient(const ElementResult& r, const std::array<Eigen::Vector3d, 9>& x, Energy&& energy) {
+  const double h = 1e-7;
+  for (int node = 0; node < 9; ++node)
+    for (int d = 0; d < 3; ++d) {
+      std::array<Eigen::Vector3d, 9> xp = x, xm = x;
+      xp[node][d] += h;
+      xm[node][d] -= h;
+      const double fd = (energy(xp) - energy(xm)) / (2 * h);
+      EXPECT_NEAR(-r.centre_force[node][d], fd, 1e-7 * std::abs(fd) + 1e-12) << "node " << node << " axis " << d;
+    }
+}
+
 // The body centre's tie to its corners' mean: no energy for a linear field (patch test), and
 // its force is the gradient of its energy (finite differences), with the damage scaling it.
 TEST(LatticeVolume, CentreTieIsZeroForLinearFieldsAndItsForceIsItsGradient) {
-  const double a = 0.05, tie = 3.0;
-  const ElementReference ref = make_element_reference(cube_element_positions(Eigen::Vector3d::Zero(), a));
+  const double tie = 3.0;
+  LinearFieldElement el = linear_field_element(0.05);
+  const ElementReference& ref = el.ref;
+  std::array<Eigen::Vector3d, 9>& x = el.x;
   const std::array<double, 9> F{1, 1, 1, 1, 1, 1, 1, 1, 1}, m{1, 1, 1, 1, 1, 1, 1, 1, 1};
-  Eigen::Matrix3d A;
-  A << 1.02, 0.01, -0.03, 0.005, 0.97, 0.02, 0.01, -0.015, 1.01;
-  std::array<Eigen::Vector3d, 9> x = cube_element_positions(Eigen::Vector3d::Zero(), a);
-  for (auto& p : x) p = A * p + Eigen::Vector3d(0.3, -0.1, 0.2);
   const ElementInternal intact;
   const double plain = element_response(ref, x, F, m, intact, 1.0, 0.0).deviatoric_energy;
   EXPECT_NEAR(element_response(ref, x, F, m, intact, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie).deviatoric_energy,
@@ -96,34 +122,23 @@ TEST(LatticeVolume, CentreTieIsZeroForLinearFieldsAndItsForceIsItsGradient) {
   const double without = element_response(ref, x, F, m, damaged, 1.0, 0.0).deviatoric_energy;
   EXPECT_NEAR(with_tie - without, 0.5 * 0.75 * tie * offset.squaredNorm(), 1e-15);
   const ElementResult r = element_response(ref, x, F, m, damaged, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie);
-  const double h = 1e-7;
-  for (int node = 0; node < 9; ++node)
-    for (int d = 0; d < 3; ++d) {
-      std::array<Eigen::Vector3d, 9> xp = x, xm = x;
-      xp[node][d] += h;
-      xm[node][d] -= h;
-      const double fd = (element_response(ref, xp, F, m, damaged, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie)
-                             .deviatoric_energy -
-                         element_response(ref, xm, F, m, damaged, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie)
-                             .deviatoric_energy) /
-                        (2 * h);
-      EXPECT_NEAR(-r.centre_force[node][d], fd, 1e-7 * std::abs(fd) + 1e-12) << "node " << node << " axis " << d;
-    }
+  expect_forces_are_minus_gradient(r, x, [&](const std::array<Eigen::Vector3d, 9>& y) {
+    return element_response(ref, y, F, m, damaged, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie).deviatoric_energy;
+  });
 }
 
 // The tie's plastic offset: it rests where F xi_p puts the body centre off the corners' mean, for
 // any linear field and any rotation; its force is the gradient of its energy with the offset; and
 // its radial return leaves the stretch's direction and sets its length to the yield length.
 TEST(LatticeVolume, CentreTieOffsetRestsInTheDeformedFrameAndReturnsRadially) {
-  const double a = 0.05, tie = 3.0;
-  const ElementReference ref = make_element_reference(cube_element_positions(Eigen::Vector3d::Zero(), a));
+  const double tie = 3.0;
+  LinearFieldElement el = linear_field_element(0.05);
+  const ElementReference& ref = el.ref;
+  const Eigen::Matrix3d& A = el.A;
+  std::array<Eigen::Vector3d, 9>& x = el.x;
   const std::array<double, 9> F{1, 1, 1, 1, 1, 1, 1, 1, 1}, m{1, 1, 1, 1, 1, 1, 1, 1, 1};
-  Eigen::Matrix3d A;
-  A << 1.02, 0.01, -0.03, 0.005, 0.97, 0.02, 0.01, -0.015, 1.01;
   ElementInternal offset;
   offset.tie_offset = Eigen::Vector3d(0.004, -0.002, 0.003);
-  std::array<Eigen::Vector3d, 9> x = cube_element_positions(Eigen::Vector3d::Zero(), a);
-  for (auto& p : x) p = A * p + Eigen::Vector3d(0.3, -0.1, 0.2);
   const auto energy = [&](const std::array<Eigen::Vector3d, 9>& y, const ElementInternal& internal) {
     return element_response(ref, y, F, m, internal, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie)
         .deviatoric_energy;
@@ -144,15 +159,7 @@ TEST(LatticeVolume, CentreTieOffsetRestsInTheDeformedFrameAndReturnsRadially) {
   const ElementResult r = element_response(ref, x, F, m, offset, 1.0, 0.0, Quadrature::full, VolumeLaw::tension, 0.1, tie);
   EXPECT_NEAR(r.deviatoric_energy - element_response(ref, x, F, m, offset, 1.0, 0.0).deviatoric_energy,
               0.5 * tie * centre_tie_vector(ref, x, offset.tie_offset).squaredNorm(), 1e-15);
-  const double h = 1e-7;
-  for (int node = 0; node < 9; ++node)
-    for (int d = 0; d < 3; ++d) {
-      std::array<Eigen::Vector3d, 9> xp = x, xm = x;
-      xp[node][d] += h;
-      xm[node][d] -= h;
-      const double fd = (energy(xp, offset) - energy(xm, offset)) / (2 * h);
-      EXPECT_NEAR(-r.centre_force[node][d], fd, 1e-7 * std::abs(fd) + 1e-12) << "node " << node << " axis " << d;
-    }
+  expect_forces_are_minus_gradient(r, x, [&](const std::array<Eigen::Vector3d, 9>& y) { return energy(y, offset); });
   // Radial return: direction kept, length the yield length, energy 1/2 k t_y^2; below it, nothing.
   const Eigen::Vector3d t = centre_tie_vector(ref, x, offset.tie_offset);
   ElementInternal relaxed = offset;
