@@ -2,6 +2,7 @@
 // Pointwise and PETSc-free: the neighbour loop calls pair_interaction() for every listed pair.
 #pragma once
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 
 #include "kessler/particle_state.hpp"
@@ -76,6 +77,17 @@ struct PairResult {
   double viscosity;         // nu (0 when out of range)
 };
 
+// Pair coefficient from the two particles' own (viscosity rho cs A, conductance rho cs cv A):
+// their mean, bounded by twice the weaker side's. The bound leaves pairs of like particles alone
+// (it acts when one side exceeds three times the other) and keeps a light particle's exchange
+// rate with a heavy neighbour at its own rate, c0 cs/h; the plain mean let a gas particle
+// against a solid one relax at the solid's rate, faster than the step (method.md §6).
+inline double pair_coefficient_mean(double side_i, double side_j) {
+  const double mean = 0.5 * (side_i + side_j);
+  const double bound = 2.0 * std::min(side_i, side_j);
+  return mean < bound ? mean : bound;
+}
+
 // Interaction of particles i and j; returns false (and leaves out untouched) when the pair is
 // out of range. vi, vj are the centre velocities. contact = false leaves out the penalty (a pair
 // an intact element binds); viscosity and conduction still act.
@@ -116,12 +128,12 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
   out.heat_to_i = 0;
   out.viscosity = 0;
   if (r <= reach) {
-    const double nu = coef.viscosity * 0.5 * (a.rho_cs_A + b.rho_cs_A);
+    const double nu = coef.viscosity * pair_coefficient_mean(a.rho_cs_A, b.rho_cs_A);
     const double w = (vi - vj).dot(e);  // normal relative velocity
     out.force_i -= (nu * w) * e;
     out.dissipation = nu * w * w;
     out.viscosity = nu;
-    const double R = coef.conduction * 0.5 * (a.rho_cs_cv_A + b.rho_cs_cv_A);
+    const double R = coef.conduction * pair_coefficient_mean(a.rho_cs_cv_A, b.rho_cs_cv_A);
     out.heat_to_i = R * (b.theta - a.theta);
   }
   return true;

@@ -2,9 +2,9 @@
 onto a plate (0.8 x 0.8 cm, two cells thick or one), half models on the plane of incidence, with
 the default model, over impact speed (0.1-50 km/s), obliquity (0-85 degrees), the step factor
 (-kessler_cfl 0.1 to 3x the default 0.3), a plate one cell thick, tungsten onto aluminium and
-aluminium onto tungsten (density ratio 7). Each runs until the projectile has descended plate
-thickness + its diameter + the gap (at most 5 us). (A gas ball against the plate is not in the
-matrix: it fails, README "Known deviations".)
+aluminium onto tungsten (density ratio 7), and a gas ball (ideal gas, 0.01 g/cm^3) onto the
+aluminium plate. Each runs until the projectile has descended plate thickness + its diameter + the
+gap (at most 5 us).
 
 - At -kessler_cfl up to the default every run reaches its end time with exit 0 and an energy
   error at most 1e-3 of the initial kinetic energy.
@@ -12,7 +12,7 @@ matrix: it fails, README "Known deviations".)
   criterion, and the particle (id and body) when a particle is in trouble (the energy-error limit
   is the whole model's); no run ends in NaN, exits 0 with a larger error, or hangs (each has a
   10 minute limit).
-The matrix's outcomes are printed (docs/performance.md keeps the table)."""
+The matrix's outcomes are printed (docs/validation.md, "Stability at the extremes", keeps the table)."""
 import math
 import os
 import re
@@ -25,9 +25,9 @@ c = kt.Checks("extremes")
 a = 0.04  # cell edge of every body
 
 
-def scene(V, angle=0.0, projectile="al6061t6", plate="al6061t6", plate_cells=2, cfl=None):
+def scene(V, angle=0.0, projectile="al6061t6", plate="al6061t6", plate_cells=2, cfl=None, extra=()):
     d = 6 * a  # the sphere's diameter, whole cells
-    t = plate_cells * a  # size n a holds (n + 1/2) a of material (README, whole-cube bodies)
+    t = plate_cells * a  # size n a holds (n + 1/2) a of material (docs/method.md §12, whole-cube bodies)
     gap = 0.9 * a
     th = math.radians(angle)
     # The sphere's lowest point 0.9 a above the plate's top face, on a path that meets the
@@ -44,7 +44,7 @@ def scene(V, angle=0.0, projectile="al6061t6", plate="al6061t6", plate_cells=2, 
             "-plate_material", plate, "-plate_spacing", str(a),
             "-kessler_symmetry", "y", "-kessler_symmetry_origin", "0,0,0",
             "-ts_max_time", f"{t_end:.6g}", "-kessler_output_interval", f"{t_end:.6g}", "-kessler_history_interval", "20"]
-    args += ["-ball_material", projectile]
+    args += ["-ball_material", projectile] + list(extra)
     if cfl is not None:
         args += ["-kessler_cfl", str(cfl)]
     return args, t_end
@@ -56,9 +56,14 @@ cases += [("plate one cell thick at 6 km/s", dict(V=6.0, plate_cells=1)),
           ("plate one cell thick at 20 km/s", dict(V=20.0, plate_cells=1)),
           ("tungsten onto aluminium at 20 km/s", dict(V=20.0, projectile="tungsten")),
           ("aluminium onto tungsten at 10 km/s", dict(V=10.0, plate="tungsten"))]
+# Air-like gas at 300 K (0.86 MPa): explicit pair viscosity and conduction against the solid are
+# bounded by the gas side's own rate (method.md §6); with the plain mean this run gained energy.
+gas = ["-material_gas_gamma", "1.4", "-material_gas_cv", "718", "-material_gas_rho0", "0.01"]
+cases += [("gas ball onto aluminium at 2 km/s", dict(V=2.0, projectile="gas", extra=gas))]
 cases += [(f"cfl {f} at 10 km/s", dict(V=10.0, cfl=f)) for f in (0.1, 0.2)]
 larger = [(f"cfl {f} at 10 km/s", dict(V=10.0, cfl=f)) for f in (0.45, 0.6, 0.9)]
 larger += [(f"cfl 0.9 at 50 km/s", dict(V=50.0, cfl=0.9)), ("cfl 0.9, obliquity 85 deg at 6 km/s", dict(V=6.0, angle=85, cfl=0.9))]
+larger += [("cfl 0.9, gas ball at 2 km/s", dict(V=2.0, projectile="gas", extra=gas, cfl=0.9))]
 
 outcomes = []
 for within, group in ((True, cases), (False, larger)):

@@ -6,7 +6,7 @@ With the bonded strength elements (-kessler_element_volume bonded), which tie th
 Jacobians to the lattice volume, the particle EOS gives the Hugoniot; with the default lattice
 volume the lattice sets the particles' volume (checked below, with its step count). The same column without elements
 (the contact lattice alone, -flyer_strength false -target_strength false) follows the lattice
-Hugoniot instead, Us ~ c + 0.4 up (README, "Known deviations"); the test checks that too, so it
+Hugoniot instead, Us ~ c + 0.4 up (docs/validation.md, "Known deviations"); the test checks that too, so it
 fails if the elements stop carrying the volumetric response.
 """
 import numpy as np

@@ -2,7 +2,7 @@
 plateau density right of the contact within 10 % of 0.2656 and shock position within 5 % of
 0.8504 cm.
 
-Measured (see README, "Known deviations"): the right gas is compressed only ~1.3x and the shock
+Measured (see docs/validation.md, "Known deviations"): the right gas is compressed only ~1.3x and the shock
 runs ahead (~2.7 instead of 1.75 in tube units): under strong uniaxial compression the second
 neighbours of the BCC lattice come into contact along the tube axis and stiffen it.
 """

@@ -6,7 +6,7 @@ rk 4 at -kessler_cfl 1.5, the fast choice for strength scenes (the bonded elemen
 oscillation sets the step, and rk 4 is stable on it to omega dt = 2.8, rk 2a only to about 0.2
 with the report's damping), must be stable and conserve energy as well, and land near rk 5dp:
 its five times larger steps apply the once-per-step plastic flow less often, which is the
-price stated in the README (measured +4 % plastic work). Those three run the bonded model
+price stated in docs/performance.md (measured +4 % plastic work). Those three run the bonded model
 (-kessler_element_volume bonded); the default lattice volume runs under rk 2a and rk 5dp with
 the same conservation checks."""
 import numpy as np

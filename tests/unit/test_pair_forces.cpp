@@ -136,5 +136,31 @@ TEST(PairInteraction, ConductionConservesEnergyAndFlowsFromHotToCold) {
   EXPECT_LT((ij.force_i + ji.force_i).norm(), 1e-14 * ij.force_i.norm());
 }
 
+// A light gas particle against a solid one: the pair's viscosity and conductance are bounded by
+// twice the gas side's own, so the gas particle relaxes its normal relative velocity and its
+// temperature at most at 2 c0 (resp. 2 c2) times its own rate 3 cs/(4 h) -- below its acoustic
+// rate, which the step resolves. With the plain mean (half the solid's) the rates were ~1e5 times
+// larger. Like particles keep the plain mean.
+TEST(PairInteraction, GasAgainstSolidExchangesAtTheGasRate) {
+  PairCoefficients coef;
+  coef.contact_xi = touching_contact_factor();
+  auto [gas, solid] = pressed_pair(0.02);
+  gas.rho = 0.01, gas.cs = 0.035, gas.cv = 7.2e-6;
+  PairResult r;
+  ASSERT_TRUE(pair_interaction(gas.c, solid.c, gas.v, solid.v, side_of(gas, coef), side_of(solid, coef), coef, r));
+  const double h = gas.F * gas.h0, m_gas = gas.rho * 4.0 / 3.0 * pi * h * h * h;
+  const double own_rate = 0.75 * gas.cs / h;  // rho cs pi h^2 / m
+  EXPECT_LE(r.viscosity / m_gas, 2 * coef.viscosity * own_rate * (1 + 1e-12));
+  EXPECT_LT(r.viscosity / m_gas, gas.cs / h);
+  const double dtheta = solid.theta - gas.theta;
+  const double conductance = r.heat_to_i / dtheta;
+  EXPECT_LE(conductance / (m_gas * gas.cv), 2 * coef.conduction * own_rate * (1 + 1e-12));
+  EXPECT_LT(conductance / (m_gas * gas.cv), gas.cs / h);
+  // The bound is symmetric and leaves like particles at the plain mean.
+  EXPECT_DOUBLE_EQ(pair_coefficient_mean(1.0, 40.0), pair_coefficient_mean(40.0, 1.0));
+  EXPECT_DOUBLE_EQ(pair_coefficient_mean(1.0, 40.0), 2.0);
+  EXPECT_DOUBLE_EQ(pair_coefficient_mean(1.0, 2.5), 1.75);
+}
+
 }  // namespace
 }  // namespace kessler
