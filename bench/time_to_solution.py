@@ -28,10 +28,13 @@ from benchlib import emit
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SPACING = 0.0315
+# "bonded" is the default before the lattice volume (no contact damping either).
 MODELS = {
     "lattice": ["-kessler_element_volume", "lattice"],
-    "bonded": ["-kessler_element_volume", "bonded"],
-    "bonded_rk4_cfl1.5": ["-kessler_element_volume", "bonded", "-ts_type", "rk", "-ts_rk_type", "4", "-kessler_cfl", "1.5"],
+    "lattice_zeta0": ["-kessler_element_volume", "lattice", "-kessler_contact_damping", "0"],
+    "bonded": ["-kessler_element_volume", "bonded", "-kessler_contact_damping", "0"],
+    "bonded_rk4_cfl1.5": ["-kessler_element_volume", "bonded", "-kessler_contact_damping", "0", "-ts_type", "rk",
+                          "-ts_rk_type", "4", "-kessler_cfl", "1.5"],
 }
 
 

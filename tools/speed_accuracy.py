@@ -4,10 +4,10 @@
   /usr/bin/python3 tools/speed_accuracy.py [--exe build/kessler] [--out speed_accuracy]
          [--set NAME="OPTIONS" ...] [--only NAME,...] [--problems planar,collision,default]
 
-The sets named "bonded ..." run the bonded volumetric penalty; "lattice ..." the (default) lattice
-volume (docs/method.md §2a), "c3=100" with the
-bonded model's contact coefficient for bodies with strength, "M" without the stretch's mass
-scaling. Each option set runs on each problem (one kessler process at a time); the CSV has one row per
+The sets: "old default" is the bonded volumetric penalty without contact damping (the default
+before the lattice volume); "lattice" the default (lattice volume, docs/method.md §2a, with the
+contact damping of §6), "lattice zeta=0" without the damping (the contact step then 1/(2 omega)),
+"zeta=0.05" with more; "rk4", "rk3" other PETSc RK schemes at larger -kessler_cfl. Each option set runs on each problem (one kessler process at a time); the CSV has one row per
 (set, problem): steps, wall time, steps per simulated us, the mean dt / dt_acoustic, the error
 and the exit code. The PNG has one panel per problem, error against wall time, a point per set,
 the Pareto front (no other set both faster and more accurate) joined and its points filled.
@@ -15,6 +15,10 @@ the Pareto front (no other set both faster and more accurate) joined and its poi
 Errors (each against data independent of the option sets):
   planar     planar impact al6061t6 at 2 km/s (runs/planar_impact.opts): the larger of the
              relative errors of the shock speed (6.64 km/s) and the pressure behind it (17.95 GPa)
+  waves      longitudinal standing wave with elements (runs/acoustic.opts at 600 K): relative
+             error of the wave speed against sqrt((K + 4 mu/3)/rho) = 6.41 km/s
+  taylor     Taylor anvil, copper at 210 m/s, coarse (5 cells across the rod, runs/taylor_cu.opts):
+             relative error of the final length against the experiment's 0.643 L0
   collision  two blocks with strength at 1 km/s (runs/collision.opts): largest energy error of
              the run over the initial kinetic energy
   default    the default scene to 0.5 us (runs/default.opts): the same energy error
@@ -34,15 +38,15 @@ sys.path.insert(0, os.path.join(ROOT, "tests", "integration"))
 import kessler_testlib as kt  # noqa: E402
 
 LATTICE = "-kessler_element_volume lattice"  # the default, named so that the sets read alike
-BONDED = "-kessler_element_volume bonded"
+OLD = "-kessler_element_volume bonded -kessler_contact_damping 0"
 SETS = {
-    "bonded": BONDED,
-    "bonded rk4 cfl1.5": BONDED + " -ts_rk_type 4 -kessler_cfl 1.5",
-    "bonded inertia16": BONDED + " -kessler_stretch_inertia_scale 16",
-    "lattice c3=100 M": LATTICE + " -kessler_contact_stiffness_strength 100 -kessler_stretch_inertia_scale 1",
-    "lattice c3=100": LATTICE + " -kessler_contact_stiffness_strength 100",
+    "old default": OLD,
+    "old default rk4 cfl1.5": OLD + " -ts_rk_type 4 -kessler_cfl 1.5",
+    "lattice zeta=0": LATTICE + " -kessler_contact_damping 0",
     "lattice": LATTICE,
-    "lattice cfl0.5": LATTICE + " -kessler_cfl 0.5",
+    "lattice zeta=0.05": LATTICE + " -kessler_contact_damping 0.05",
+    "lattice cfl0.45": LATTICE + " -kessler_cfl 0.45",
+    "lattice rk3 cfl0.6": LATTICE + " -ts_rk_type 3 -kessler_cfl 0.6",
     "lattice rk4 cfl1": LATTICE + " -ts_rk_type 4 -kessler_cfl 1.0",
 }
 
@@ -53,6 +57,20 @@ def planar_error(out):
     return max(abs(Us / 6.64 - 1), abs(P / 17.95 - 1)), f"Us {Us:.3f} km/s, P {P:.2f} GPa"
 
 
+def wave_error(out):
+    rho0, c0, G0 = 2.703, 5.240, 27.6  # al6061t6 (materials.csv): g/cm^3, km/s, GPa
+    expected = ((rho0 * c0 ** 2 + 4 * G0 / 3) / rho0) ** 0.5
+    c, _ = kt.standing_wave_speed(out, 0.4)
+    return abs(c / expected - 1), f"c_l {c:.3f} km/s"
+
+
+def taylor_error(out):
+    z0 = kt.frame(out, kt.frames(out)[0])["position"][:, 2]
+    z = kt.frame(out)["position"][:, 2]
+    ratio = (z.max() - z.min()) / (z0.max() - z0.min())
+    return abs(ratio / 0.643 - 1), f"L/L0 {ratio:.4f}"
+
+
 def energy_error(out):
     s = kt.summary(out)
     return s["max_energy_error_relative"], f"energy error {s['max_energy_error_relative']:.2e}"
@@ -60,6 +78,10 @@ def energy_error(out):
 
 PROBLEMS = {
     "planar": (["-options_file", "planar_impact.opts", "-kessler_output_interval", "0.25"], planar_error),
+    "waves": (["-options_file", "acoustic.opts", "-block_temperature", "600", "-block_velocity_sine", "1e-3,2,1",
+               "-ts_max_time", "1.5", "-kessler_history_interval", "5", "-block_strength"], wave_error),
+    "taylor": (["-options_file", "taylor_cu.opts", "-rod_velocity", "0,0,-0.210", "-rod_spacing", "0.1524",
+                "-ts_max_time", "80", "-kessler_output_interval", "80", "-kessler_history_interval", "50"], taylor_error),
     "collision": (["-options_file", "collision.opts", "-left_strength", "-right_strength"], energy_error),
     "default": (["-options_file", "default.opts", "-ts_max_time", "0.5", "-kessler_output_interval", "0"], energy_error),
 }

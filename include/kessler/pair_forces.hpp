@@ -20,6 +20,14 @@ struct PairCoefficients {
   double contact_xi = 0;         // xi, contact distance factor (0: touching-at-rest value)
   bool series = true;            // series (12e) or parallel (12f) penalty springs
   bool stiffening = true;        // penalty stiffness follows K(rho) of the particles
+  // zeta, damping of a contact (a pair pressed together) as a fraction of its critical damping
+  // 2 sqrt(k m_i m_j / (m_i + m_j)), on the normal relative velocity.
+  double contact_damping = 0;
+  // The damping grows linearly over this fraction of the contact reach, so that its force is
+  // continuous where the contact begins: the pairs of a body at rest touch exactly, and with a
+  // step at delta = 0 round-off switched the damping on and off (two frames of one collision
+  // differed by 3e-8 instead of 1e-11).
+  double contact_damping_onset = 1e-3;
 };
 
 // Contact modulus a = K(F) A0^2 / V0 of one particle and its derivative in F.
@@ -61,6 +69,7 @@ struct PairSide {
   double rho_cs_cv_A;// rho cs cv pi h^2, for the conduction
   double theta;      // temperature
   ContactModulus modulus;
+  double mass = 0;   // for the contact damping
 };
 
 struct PairResult {
@@ -86,6 +95,17 @@ inline double pair_coefficient_mean(double side_i, double side_j) {
   const double mean = 0.5 * (side_i + side_j);
   const double bound = 2.0 * std::min(side_i, side_j);
   return mean < bound ? mean : bound;
+}
+
+// Characteristic time of a contact oscillation of frequency omega, damped at zeta (the stable
+// step is C times it). RK2 on an oscillation damped at zeta is stable for omega dt < (8 zeta)^(1/3)
+// (an undamped one gains energy at every step): 0.19 for the pair viscosity's own zeta of ~1e-3
+// at an impact interface, 0.80 at zeta = 0.05. The time, s / omega with
+// s = (zeta / 0.05)^(1/3) clamped to [1/2, 1], follows that range: 1/(2 omega) (omega dt = 0.15
+// at C = 0.3) up to zeta = 1/160, 1/omega (omega dt = 0.3, 2.7x inside the range) from 0.05.
+inline double contact_oscillation_time(double omega, double zeta) {
+  const double s = std::cbrt(zeta / 0.05);
+  return (s < 0.5 ? 0.5 : s > 1 ? 1.0 : s) / omega;
 }
 
 // Interaction of particles i and j; returns false (and leaves out untouched) when the pair is
@@ -127,12 +147,20 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
   out.dissipation = 0;
   out.heat_to_i = 0;
   out.viscosity = 0;
+  if (contact && delta > 0 && coef.contact_damping > 0) {
+    const double onset = std::min(1.0, delta / (coef.contact_damping_onset * contact_reach));
+    const double nu = onset * 2.0 * coef.contact_damping * std::sqrt(k.k * a.mass * b.mass / (a.mass + b.mass));
+    const double w = (vi - vj).dot(e);
+    out.force_i -= (nu * w) * e;
+    out.dissipation += nu * w * w;
+    out.viscosity += nu;
+  }
   if (r <= reach) {
     const double nu = coef.viscosity * pair_coefficient_mean(a.rho_cs_A, b.rho_cs_A);
     const double w = (vi - vj).dot(e);  // normal relative velocity
     out.force_i -= (nu * w) * e;
-    out.dissipation = nu * w * w;
-    out.viscosity = nu;
+    out.dissipation += nu * w * w;
+    out.viscosity += nu;
     const double R = coef.conduction * pair_coefficient_mean(a.rho_cs_cv_A, b.rho_cs_cv_A);
     out.heat_to_i = R * (b.theta - a.theta);
   }

@@ -281,7 +281,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   cfg.max_time = opt.positive("ts_max_time", 1.0, "us", "simulated end time");
   const std::string ts_type = read_time_stepper_type(comm, opt, cfg.help);
   cfg.output_interval = opt.nonnegative("kessler_output_interval", 0, "us", "time between particle outputs (0: start and end only)");
-  cfg.cfl = opt.positive("kessler_cfl", 0.3, "", "stable-step factor C: dt = C min over particles of h/(cs+|v_rel|) and 1/(2 omega) of the contact and stretch oscillations");
+  cfg.cfl = opt.positive("kessler_cfl", 0.3, "", "stable-step factor C: dt = C min over particles of h/(cs+|v_rel|), 1/(2 omega) of the stretch and element oscillations, and 1/omega of the damped contacts (method.md §7)");
   if (cfg.cfl > 2) throw InputError("-kessler_cfl must be <= 2 (got " + format_real(cfg.cfl) + ")");
   cfg.dt_min = opt.nonnegative("kessler_dt_min", 1e-9, "us", "a stable step below this stops the run (dt collapse)");
   cfg.energy_error_limit = opt.nonnegative("kessler_energy_error_limit", 1e-3, "",
@@ -324,6 +324,9 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
                                     "xi, contact distance factor (default: nearest BCC neighbours touch at rest)");
   ms.pair.series = opt.choice("kessler_contact_springs", "series", {"series", "parallel"}, "penalty stiffness of a pair") == "series";
   ms.pair.stiffening = opt.boolean("kessler_contact_stiffening", !report, "penalty stiffness follows K(rho) = K0 (rho/rho0)^K'");
+  ms.pair.contact_damping = opt.nonnegative("kessler_contact_damping", report ? 0.0 : 0.015, "",
+                                            "zeta, damping of a pressed contact as a fraction of critical (its energy goes to entropy); "
+                                            "the contact step is (zeta/0.05)^(1/3) / omega within [1/(2 omega), 1/omega] (method.md §7)");
   ms.skin = opt.positive("kessler_skin", 0.1, "", "Verlet skin of the neighbour list, fraction of the largest reference radius");
   const std::string volume = opt.choice("kessler_element_volume", report ? "tension" : "lattice", {"bonded", "lattice", "tension"},
                                         "element volumetric term: bonded (two-sided penalty, no contact inside intact elements), "

@@ -120,7 +120,8 @@ bool HydroModel::evaluate_thermo(const ParticleView& view, const double* X) {
                         rho * cs * area,
                         rho * cs * th.cv * area,
                         th.theta,
-                        contact_modulus(mm.bulk_modulus, mm.modulus_exponent, h0, F, settings_.pair.stiffening)};
+                        contact_modulus(mm.bulk_modulus, mm.modulus_exponent, h0, F, settings_.pair.stiffening),
+                        m};
     if (settings_.pair.contact_stiffness_strength > 0 && (view.flags[i] & flag::strength)) {
       // A particle of a body with strength: its half of a contact spring takes that body's c3.
       const double r = settings_.pair.contact_stiffness_strength / settings_.pair.contact_stiffness;
@@ -781,7 +782,8 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     // and the stretch in the breathing mode (in-phase neighbours double the contact term,
     // omega^2 = (k_eos + 2 sum k xi^2 h0^2) / M). RK2 amplifies an undamped oscillation by
     // (omega dt)^4 / 4 per step, which the report's bulk viscosity (c1 = 0.01) outweighs only
-    // for omega dt < ~0.2: the oscillation times are 1 / (2 omega), so C = 0.3 gives 0.15.
+    // for omega dt < ~0.2: the oscillation times are 1 / (2 omega), so C = 0.3 gives 0.15. The
+    // contacts carry their own damping and take up to 1 / omega (contact_oscillation_time).
     // In an element the longitudinal wave speed sqrt(cs^2 + 4/3 mu/rho) sets the crossing time,
     // and the volumetric term adds its springs on the centre and the stretch.
     const double mu = sum.in_element != 0 ? materials_[view.material[i]].shear_modulus : 0.0;
@@ -797,7 +799,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
       const double* S = sum.contact_tensor;
       const double lambda = std::max({S[0] + std::abs(S[3]) + std::abs(S[5]), S[1] + std::abs(S[3]) + std::abs(S[4]),
                                       S[2] + std::abs(S[4]) + std::abs(S[5])});
-      mode.time[static_cast<int>(StepMode::contact)] = 0.5 / std::sqrt(2.0 * lambda / m);
+      mode.time[static_cast<int>(StepMode::contact)] = contact_oscillation_time(std::sqrt(2.0 * lambda / m), coef.contact_damping);
     }
     const double k_stretch = 9.0 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0 + sum.pair_stretch_stiffness;
     if (!slaved) mode.time[static_cast<int>(StepMode::breathing)] = 0.5 / std::sqrt(k_stretch / M);

@@ -221,3 +221,20 @@ def plate_shock(out, a, exact, window_cells=(2, 4), column_cells=2):
             "compression": (f["density"][inside] / rho0[inside]).mean(), "P": P.mean(), "scatter": P.std() / P.mean(),
             "sigma_eq": f["equivalent_stress"][inside].mean(), "window": int(inside.sum()),
             "damaged": int((f["damage"][compressed] > 0).sum()), "time_us": t2}
+
+
+def standing_wave_speed(out, L):
+    """Wave speed (km/s) of the standing wave of runs/acoustic.opts in a block of length L (cm):
+    the kinetic energy of the mode, K(t) ~ cos^2(omega t), has its minima L/c apart. Returns the
+    speed and the times of the minima."""
+    h = history(out)
+    t, ke = h["time_us"], h["kinetic_J"]
+    # Smooth over 0.05 us: the particle-scale oscillations ride on the mode.
+    dt = np.median(np.diff(t))
+    w = max(1, int(0.05 / dt))
+    smooth = np.convolve(ke, np.ones(w) / w, mode="same")
+    inner = slice(w, len(t) - w)
+    ts, ks = t[inner], smooth[inner]
+    minima = [i for i in range(1, len(ks) - 1) if ks[i] < ks[i - 1] and ks[i] <= ks[i + 1] and ks[i] < 0.3 * ks.max()]
+    tm = np.array([ts[i] for i in minima])
+    return (10 * L / np.mean(np.diff(tm)) if len(tm) >= 2 else float("nan")), tm

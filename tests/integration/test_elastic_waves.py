@@ -17,17 +17,7 @@ L = 0.4                             # cm, the block's length along the wave
 
 
 def wave_speed(out):
-    h = kt.history(out)
-    t, ke = h["time_us"], h["kinetic_J"]
-    # Smooth over 0.05 us: the particle-scale oscillations ride on the mode.
-    dt = np.median(np.diff(t))
-    w = max(1, int(0.05 / dt))
-    smooth = np.convolve(ke, np.ones(w) / w, mode="same")
-    inner = slice(w, len(t) - w)
-    ts, ks = t[inner], smooth[inner]
-    minima = [i for i in range(1, len(ks) - 1) if ks[i] < ks[i - 1] and ks[i] <= ks[i + 1] and ks[i] < 0.3 * ks.max()]
-    tm = np.array([ts[i] for i in minima])
-    return (10 * L / np.mean(np.diff(tm)) if len(tm) >= 2 else float("nan")), tm
+    return kt.standing_wave_speed(out, L)
 
 
 common = k.opts("acoustic") + ["-block_temperature", "600", "-block_velocity_sine", "1e-3,2,1", "-ts_max_time", "1.5",

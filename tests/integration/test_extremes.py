@@ -78,7 +78,8 @@ for within, group in ((True, cases), (False, larger)):
             continue
         log = p.stdout
         s = kt.summary(out) if os.path.exists(os.path.join(out, "summary.json")) else {}
-        err = s.get("max_energy_error_relative", float("nan"))
+        err = s.get("max_energy_error_relative")
+        err = float("nan") if err is None else err  # a non-finite error is written as null
         reached = s.get("time_us", 0) >= t_end * (1 - 1e-9)
         finite = math.isfinite(err)
         if p.returncode == 0:

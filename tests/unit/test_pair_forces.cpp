@@ -162,5 +162,99 @@ TEST(PairInteraction, GasAgainstSolidExchangesAtTheGasRate) {
   EXPECT_DOUBLE_EQ(pair_coefficient_mean(1.0, 2.5), 1.75);
 }
 
+// Contact damping (method.md §6): its dissipation is the work of its force on the relative
+// velocity, and it makes RK2 stable at the contact step it earns. A particle oscillates
+// between two fixed ones it is pressed against (stretches fixed), stepped by Heun's RK2 at
+// dt = C contact_oscillation_time(omega, zeta), omega^2 = 2k/m its frequency. Undamped
+// (zeta = 0: only the pair viscosity c0) at the damped contact's step, the energy grows.
+double contact_oscillation_energy_ratio(double zeta, double step_zeta, double C, int steps) {
+  PairCoefficients coef;
+  coef.contact_xi = touching_contact_factor();
+  coef.contact_damping = zeta;
+  Particle p = pressed_pair(0.0).first;
+  const double gap = touching_contact_factor() * 2 * p.F * p.h0 * 0.99;  // pressed by 1 %
+  const Eigen::Vector3d wall_lo(-gap, 0, 0), wall_hi(gap, 0, 0), rest = Eigen::Vector3d::Zero();
+  const double m = p.rho * 4.0 / 3.0 * pi * std::pow(p.F * p.h0, 3);
+  PairSide side = side_of(p, coef), wall = side;
+  side.mass = m;
+  wall.mass = 1e30 * m;
+  const double k = pair_stiffness(side.modulus.a, wall.modulus.a, coef).k;
+  const double omega = std::sqrt(2 * k / m);
+  const double dt = C * contact_oscillation_time(omega, step_zeta);
+  auto accel = [&](const Eigen::Vector3d& c, const Eigen::Vector3d& v) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& w : {wall_lo, wall_hi}) {
+      PairResult r;
+      if (pair_interaction(c, w, v, rest, side, wall, coef, r)) f += r.force_i;
+    }
+    return Eigen::Vector3d(f / m);
+  };
+  auto energy = [&](const Eigen::Vector3d& c, const Eigen::Vector3d& v) {
+    double e = 0.5 * m * v.squaredNorm();
+    for (const Eigen::Vector3d& w : {wall_lo, wall_hi}) {
+      PairResult r;
+      if (pair_interaction(c, w, v, rest, side, wall, coef, r)) e += r.contact_energy;
+    }
+    return e;
+  };
+  Eigen::Vector3d c = Eigen::Vector3d::Zero(), v(0.2 * 0.01 * gap * omega, 0, 0);  // stays pressed
+  const double E_rest = energy(c, Eigen::Vector3d::Zero()), E0 = energy(c, v) - E_rest;  // the oscillation's
+  for (int n = 0; n < steps; ++n) {
+    const Eigen::Vector3d a1 = accel(c, v);
+    const Eigen::Vector3d c1 = c + dt * v, v1 = v + dt * a1;
+    const Eigen::Vector3d a2 = accel(c1, v1);
+    c += 0.5 * dt * (v + v1);
+    v += 0.5 * dt * (a1 + a2);
+  }
+  return (energy(c, v) - E_rest) / E0;
+}
+
+TEST(PairInteraction, ContactDampingDissipatesAndStabilizesRK2AtItsStep) {
+  PairCoefficients coef;
+  coef.contact_xi = touching_contact_factor();
+  coef.contact_damping = 0.05;
+  auto [a, b] = pressed_pair(0.02);
+  PairSide sa = side_of(a, coef), sb = side_of(b, coef);
+  sa.mass = 3e-5, sb.mass = 7e-5;
+  PairResult r, undamped;
+  ASSERT_TRUE(pair_interaction(a.c, b.c, a.v, b.v, sa, sb, coef, r));
+  PairCoefficients off = coef;
+  off.contact_damping = 0;
+  ASSERT_TRUE(pair_interaction(a.c, b.c, a.v, b.v, sa, sb, off, undamped));
+  const Eigen::Vector3d damping = r.force_i - undamped.force_i;
+  const double k = pair_stiffness(sa.modulus.a, sb.modulus.a, coef).k;
+  const double w = (a.v - b.v).dot((a.c - b.c).normalized());
+  EXPECT_NEAR(damping.norm(), 2 * 0.05 * std::sqrt(k * 3e-5 * 7e-5 / 1e-4) * std::abs(w), 1e-12 * damping.norm());
+  EXPECT_NEAR(r.dissipation - undamped.dissipation, -damping.dot(a.v - b.v), 1e-12 * r.dissipation);
+  EXPECT_GT(r.dissipation - undamped.dissipation, 0);
+  // Continuous where the contact begins: over the first contact_damping_onset of the reach
+  // the damping grows linearly from zero.
+  auto damping_at = [&](double pressed) {
+    Particle p = a;
+    const double reach = touching_contact_factor() * (a.F * a.h0 + b.F * b.h0);
+    p.c = b.c + reach * (1 - pressed) * (a.c - b.c).normalized();
+    PairResult on, off_r;
+    pair_interaction(p.c, b.c, p.v, b.v, sa, sb, coef, on);
+    pair_interaction(p.c, b.c, p.v, b.v, sa, sb, off, off_r);
+    return (on.force_i - off_r.force_i).norm();
+  };
+  const double full = damping_at(0.02), onset = coef.contact_damping_onset;
+  EXPECT_NEAR(damping_at(0.25 * onset) / full, 0.25, 1e-6);
+  EXPECT_NEAR(damping_at(0.75 * onset) / full, 0.75, 1e-6);
+  EXPECT_LT(damping_at(1e-9 * onset), 1e-8 * full);
+  // The step rule: 1/(2 omega) undamped, 1/omega from zeta = 0.05, continuous between.
+  EXPECT_DOUBLE_EQ(contact_oscillation_time(2.0, 0.0), 0.25);
+  EXPECT_DOUBLE_EQ(contact_oscillation_time(2.0, 0.05), 0.5);
+  EXPECT_DOUBLE_EQ(contact_oscillation_time(2.0, 0.2), 0.5);
+  EXPECT_NEAR(contact_oscillation_time(2.0, 0.05 / 8 * 1.000001), 0.25, 1e-6);
+  // RK2 at the default C = 0.3 and up to 0.6: the damped contact loses energy; undamped at the
+  // same step it gains; undamped at its own step (1/(2 omega)) it holds within the pair
+  // viscosity's margin.
+  for (double C : {0.3, 0.6}) EXPECT_LT(contact_oscillation_energy_ratio(0.05, 0.05, C, 2000), 0.5) << C;
+  EXPECT_LT(contact_oscillation_energy_ratio(0.015, 0.015, 0.3, 2000), 0.5);  // the default
+  EXPECT_GT(contact_oscillation_energy_ratio(0.0, 0.05, 0.3, 2000), 1.0);
+  EXPECT_LT(contact_oscillation_energy_ratio(0.0, 0.0, 0.3, 2000), 1.0);
+}
+
 }  // namespace
 }  // namespace kessler
