@@ -62,13 +62,13 @@ class IdealGasEos final : public Eos {
 // quadrature per interval) and stored as quintic Hermite polynomials on a uniform grid in eta, so
 // P and cs2 are the analytic derivatives of the returned e (thermodynamically exact to round-off).
 // Valid for rho in (0, rho0 / (1 - 0.9/s1)] (and <= 0.97 of the singular compression). The table
-// covers eta >= expanded_eta; below it (rho < rho0/3.33) the tension isentrope is evaluated in
+// covers eta >= table_eta_min; below it (rho < rho0/3.33) the tension isentrope is evaluated in
 // closed form, e_s = c0^2 eta^2 / 2 (exact for P_H = rho0 c0^2 eta), so an expanding particle
 // stays in range: its tension grows with the expansion and costs it energy, and only a state
 // that has the energy goes on expanding.
 class MieGruneisenEos final : public Eos {
  public:
-  static constexpr double expanded_eta = 1.0 - 1.0 / 0.3;
+  static constexpr double table_eta_min = 1.0 - 1.0 / 0.3;
   explicit MieGruneisenEos(const Material& material, int intervals_per_unit_eta = 512);
   ThermoState evaluate(double rho, double s) const override;
   double entropy(double rho, double theta) const override;

@@ -103,7 +103,7 @@ struct Trouble {
 
 struct ModelSettings {
   PairCoefficients pair;
-  double skin = 0.1;         // Verlet skin as a fraction of the largest reference radius
+  double skin = 0.3;         // Verlet skin as a fraction of the largest reference radius
   // Elements (method.md §3, §10). The sub-element volumetric term has the modulus
   // element_bulk_coefficient * K0. Bonded (default): the term is two-sided, and while an element
   // binds its particles the contact penalty between its corners and its body centre is off (the

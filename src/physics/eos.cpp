@@ -133,10 +133,10 @@ MieGruneisenEos::MieGruneisenEos(const Material& m, int intervals_per_unit_eta)
   inv_cv_ = 1.0 / cv_;
   cs2_floor_ = 1e-6 * c0_ * c0_;
 
-  // Valid range: every expanded density (rho > 0; below the table, eta < expanded_eta, the
+  // Valid range: every expanded density (rho > 0; below the table, eta < table_eta_min, the
   // tension isentrope's closed form); compression capped at eta = 0.9/s1 (P_H is singular at
   // eta = 1/s1) and at 0.97 of the singular density rho0 s1/(s1 - 1).
-  const double eta_min = expanded_eta;
+  const double eta_min = table_eta_min;
   const double eta_max = 0.9 / std::max(m.s1, 1.0);
   rho_min_ = 0.0;
   rho_max_ = rho0_ / (1.0 - eta_max);
@@ -200,7 +200,7 @@ ThermoState MieGruneisenEos::evaluate(double rho, double s) const {
   const double eta = 1.0 - x;
 
   double es, des, d2es;
-  if (eta < expanded_eta) {
+  if (eta < table_eta_min) {
     // With P_H = rho0 c0^2 eta in tension the isentrope is exactly e_s = c0^2 eta^2 / 2.
     const double c02 = c0_ * c0_;
     es = 0.5 * c02 * eta * eta;

@@ -116,7 +116,7 @@ TEST(MieGruneisenEos, ReproducesMieGruneisenFormAcrossTheTable) {
     const Material m = builtin(name);
     const auto eos = make_eos(m);
     const double K0 = m.rho0 * m.c0 * m.c0;
-    const double lo = m.rho0 / (1 - MieGruneisenEos::expanded_eta);
+    const double lo = m.rho0 / (1 - MieGruneisenEos::table_eta_min);
     const int n = 97;
     for (int k = 0; k <= n; ++k) {
       const double rho = std::min(eos->max_density(), lo + (eos->max_density() - lo) * k / n);
@@ -241,7 +241,7 @@ TEST(MieGruneisenEos, BelowTheTableTheTensionIsentropeIsExactAndConsistent) {
       EXPECT_NEAR(eos->evaluate(rho, 0.0).P, K0 * eta, 1e-12 * K0 * std::abs(eta));
     }
     // Where the closed form meets the table: e, P and cs2 continuous.
-    const double rho_x = m.rho0 / (1 - MieGruneisenEos::expanded_eta);
+    const double rho_x = m.rho0 / (1 - MieGruneisenEos::table_eta_min);
     for (double T : {300.0, 3000.0}) {
       const double s = eos->entropy(rho_x, T);
       const ThermoState below = eos->evaluate(rho_x * (1 - 1e-12), s), above = eos->evaluate(rho_x * (1 + 1e-12), s);
