@@ -249,10 +249,13 @@ void check_output_dir(const std::string& dir) {
     throw InputError("-kessler_output_dir " + dir + ": cannot be created, " + parent.string() + " is not writable");
 }
 
+constexpr long max_output_frames = 100000;
+
 // An option "<word>_<body field>" that nothing read: most likely a misspelt body name.
 void reject_unknown_bodies(const OptionReader& opt, const std::vector<std::string>& bodies) {
   static const std::vector<std::string> fields = {"shape", "center", "diameter", "inner_diameter", "length", "axis",
-                                                  "size", "material", "velocity", "spacing", "temperature"};
+                                                  "size", "material", "velocity", "spacing", "temperature",
+                                                  "strength", "velocity_sine", "velocity_cosine"};
   for (const auto& nm : opt.unused_names())
     for (const auto& f : fields) {
       const std::string suffix = "_" + f;
@@ -281,6 +284,11 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   cfg.max_time = opt.positive("ts_max_time", 1.0, "us", "simulated end time");
   const std::string ts_type = read_time_stepper_type(comm, opt, cfg.help);
   cfg.output_interval = opt.nonnegative("kessler_output_interval", 0, "us", "time between particle outputs (0: start and end only)");
+  // Each output time ends a step: a tiny interval would shrink the step to it and never end.
+  if (cfg.output_interval > 0 && cfg.max_time / cfg.output_interval > max_output_frames)
+    throw InputError("-kessler_output_interval " + format_real(cfg.output_interval) + " us would write " +
+                     format_real(cfg.max_time / cfg.output_interval) + " frames by -ts_max_time " +
+                     format_real(cfg.max_time) + " us (at most " + std::to_string(max_output_frames) + ")");
   cfg.cfl = opt.positive("kessler_cfl", 0.3, "", "stable-step factor C: dt = C min over particles of h/(cs+|v_rel|), 1/(2 omega) of the stretch and element oscillations, and 1/omega of the damped contacts (method.md §7)");
   if (cfg.cfl > 2) throw InputError("-kessler_cfl must be <= 2 (got " + format_real(cfg.cfl) + ")");
   cfg.dt_min = opt.nonnegative("kessler_dt_min", 1e-9, "us", "a stable step below this stops the run (dt collapse)");
@@ -290,6 +298,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   cfg.history_interval = opt.integer("kessler_history_interval", 10, "steps between history.csv lines", 1);
   cfg.progress_interval = opt.nonnegative("kessler_progress_interval", 5, "s", "wall time between progress lines (0: off)");
   cfg.max_steps = opt.integer("kessler_max_steps", -1, "stop after this many steps (-1: no limit)", -1);
+  if (cfg.max_steps == 0) throw InputError("-kessler_max_steps 0 would run no step: give -1 (no limit) or a count >= 1");
   cfg.rezone_interval = opt.integer("kessler_rezone_interval", 0, "steps between rezoning passes that delete particles outside -kessler_rezone_box (0: off)");
   const auto box = opt.reals("kessler_rezone_box", "", "cm", "control volume xmin,ymin,zmin,xmax,ymax,zmax of the rezoner");
   if (cfg.rezone_interval > 0) {

@@ -425,7 +425,9 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
       break;
     }
     const bool at_output = t >= next_output * (1 - 1e-12);
-    const bool at_end = t >= cfg.max_time * (1 - 1e-12) || reason == TS_CONVERGED_ITS;
+    // -kessler_max_steps ends the run even when a checkpoint ended the same step.
+    const bool at_end = t >= cfg.max_time * (1 - 1e-12) || reason == TS_CONVERGED_ITS ||
+                        (cfg.max_steps >= 0 && step >= cfg.max_steps);
     if (at_output || at_end) {
       if (step % cfg.history_interval != 0) PetscCall(RecordHistory(ctx, t, step, ctx->last_dt));
       PetscCall(WriteParticleFrame(ctx, t, step));

@@ -280,6 +280,11 @@ void set_material_parameter(Material& m, const std::string& param, double value_
   if ((must_be_positive && !(v > 0.0)) || (param == "gamma" && !(v > 1.0)))
     throw std::invalid_argument("parameter " + param + " of " + m.name + " out of range: " +
                                 std::to_string(v) + (param == "gamma" ? " (need > 1)" : " (need > 0)"));
+  // Strength data: a negative modulus or yield stress has no meaning (and would make the
+  // deviatoric energy negative).
+  if ((param == "G0" || param == "Y0" || param == "Ymax") && !(v >= 0.0))
+    throw std::invalid_argument("parameter " + param + " of " + m.name + " out of range: " + std::to_string(v) +
+                                " (need >= 0)");
   m.*(p.member) = v * p.factor;
 }
 

@@ -44,6 +44,11 @@ cases = [
     ("unknown_shape", default + ["-projectile_shape", "cube"],
      ["-projectile_shape", "unknown value 'cube'", "sphere", "hollow_cylinder"]),
     ("misspelt_body", collision + ["-lft_spacing", "0.03"], ["-lft_spacing", "no body 'lft'"]),
+    ("misspelt_body_strength", collision + ["-lft_strength", "false"], ["-lft_strength", "no body 'lft'"]),
+    ("misspelt_body_velocity_sine", collision + ["-lft_velocity_sine", "1e-3,2,1"], ["-lft_velocity_sine", "no body 'lft'"]),
+    ("negative_shear_modulus", collision + ["-material_al6061t6_G0", "-5"], ["-material_al6061t6_G0", "need >= 0"]),
+    ("max_steps_zero", collision + ["-kessler_max_steps", "0"], ["-kessler_max_steps", "no step"]),
+    ("output_interval_tiny", collision + ["-kessler_output_interval", "1e-12"], ["-kessler_output_interval", "frames"]),
     ("bodies_overlap", default + ["-projectile_center", "0,0,0"], ["-projectile_center", "overlap"]),
     ("body_cut_away_by_symmetry", default + ["-kessler_symmetry", "x", "-kessler_symmetry_origin", "5,0,0"],
      ["-kessler_symmetry_origin", "no particles"]),
@@ -127,4 +132,10 @@ if os.path.isfile(os.path.join(out, "summary.json")):
     s = kt.summary(out)
     c.check("good run: summary says t = 0.002 us", abs(s["time_us"] - 0.002) < 1e-9, s["time_us"])
 
+
+# -kessler_max_steps ends the run even when a checkpoint falls on the same step.
+out, rc, stdout, stderr = run("max_steps_with_checkpoints", collision + ["-kessler_max_steps", "25",
+                                                                         "-kessler_checkpoint_interval", "0.00001"])
+steps = kt.summary(out)["steps"] if rc == 0 else None
+c.check("-kessler_max_steps 25 with a checkpoint every step: 25 steps", rc == 0 and steps == 25, (rc, steps))
 c.done()
