@@ -47,7 +47,6 @@ struct RunConfig {
   bool shuffle_partition = false;
   std::vector<BodySpec> bodies;
   std::vector<std::string> body_names;
-  std::string ts_default = "rk 2a";
   bool help = false;
 };
 
@@ -168,8 +167,11 @@ struct AppCtx {
   std::unique_ptr<HistoryWriter> history;
   Timers timers;
   LogEvents log_events;
-  int exit_status = 0;
+  int exit_status = 0;  // 0, or exit_numerical_trouble
 };
+
+// Exit code of a run stopped by numerical trouble (its outputs are kept; bad input is 2).
+constexpr int exit_numerical_trouble = 3;
 
 PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx);          // config.cpp; throws InputError
 PetscErrorCode CreateScene(AppCtx* ctx);                            // scene_setup.cpp; throws InputError

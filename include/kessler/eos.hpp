@@ -74,7 +74,6 @@ class MieGruneisenEos final : public Eos {
   double entropy(double rho, double theta) const override;
   double min_density() const override { return rho_min_; }  // 0, exclusive
   double max_density() const override { return rho_max_; }
-  std::size_t table_intervals() const { return coef_.size(); }
 
  private:
   struct Interval { double c[6]; };  // e_s on one interval as a quintic in t in [0, 1)

@@ -272,8 +272,6 @@ class HydroModel {
   const std::vector<MaterialModel>& materials() const { return materials_; }
   const ModelSettings& settings() const { return settings_; }
   const MirrorImages& mirrors() const { return mirrors_; }
-  std::size_t neighbour_builds() const { return list_.builds(); }
-  std::size_t pair_count() const { return list_.real_pairs().size() + list_.ghost_pairs().size(); }
   std::size_t grace_count() const { return grace_.size(); }
   // What the neighbour list was built from (positions, 3 per particle, and radii; empty when
   // there is no list), for a checkpoint; and the same list rebuilt from them at a restart, so

@@ -13,7 +13,6 @@ namespace kessler {
 namespace {
 
 PetscErrorCode FormRHS(TS ts, PetscReal t, Vec U, Vec F, void* ptr) {
-  (void)ts;
   AppCtx* ctx = static_cast<AppCtx*>(ptr);
   const PetscScalar* u;
   PetscScalar* f;
@@ -379,7 +378,7 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
     PetscCall(InitialStep(ctx));
     if (ctx->trouble) {
       PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", ctx->trouble_message.c_str()));
-      ctx->exit_status = 3;
+      ctx->exit_status = exit_numerical_trouble;
       PetscFunctionReturn(0);
     }
     {
@@ -415,13 +414,13 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
       PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", ctx->trouble_message.c_str()));
       PetscCall(RecordHistory(ctx, t, step, ctx->last_dt));
       PetscCall(WriteParticleFrame(ctx, t, step));
-      ctx->exit_status = 3;
+      ctx->exit_status = exit_numerical_trouble;
       break;
     }
     if (reason < 0) {
       PetscCall(PetscPrintf(ctx->comm, "kessler: the time stepper stopped at t = %g us: %s\n", (double)t,
                             TSConvergedReasons[reason]));
-      ctx->exit_status = 3;
+      ctx->exit_status = exit_numerical_trouble;
       break;
     }
     const bool at_output = t >= next_output * (1 - 1e-12);
@@ -438,7 +437,7 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
       while (ctx->next_checkpoint <= t * (1 + 1e-12)) ctx->next_checkpoint += cfg.checkpoint_interval;
       PetscCall(WriteCheckpoint(ctx, t, step));
       if (ctx->trouble) {
-        ctx->exit_status = 3;
+        ctx->exit_status = exit_numerical_trouble;
         break;
       }
     }
@@ -458,7 +457,7 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
     PetscCall(CheckEnergyError(ctx, ctx->ts, t, step, ctx->last_dt, &message));
     if (!message.empty()) {
       PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", message.c_str()));
-      ctx->exit_status = 3;
+      ctx->exit_status = exit_numerical_trouble;
     }
   }
   PetscCall(ReportProgress(ctx, t, step, true));

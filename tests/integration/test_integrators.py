@@ -22,7 +22,13 @@ for name, (ts, bound) in schemes.items():
     h = kt.history(out)
     s = kt.summary(out)
     c.check(f"{name}: reaches the end time", abs(h["time_us"][-1] - 0.3) < 1e-12, f"t = {h['time_us'][-1]}")
-    c.check(f"{name}: summary names the scheme", s["ts_type"].replace(" ", "") .startswith(ts[1]), s["ts_type"])
+    # The type and, for rk, the subtype asked for (ts[1] alone is "rk" for every RK scheme).
+    named = s["ts_type"].replace(" ", "")
+    if "-ts_rk_type" in ts:
+        ok = named == ts[1] + ts[ts.index("-ts_rk_type") + 1]
+    else:
+        ok = named.startswith(ts[1])
+    c.check(f"{name}: summary names the scheme", ok, s["ts_type"])
     pscale = 2 * h["kinetic_J"][0] / 500.0
     dp = max(np.max(np.abs(h[a] - h[a][0])) for a in ("px", "py", "pz"))
     c.check(f"{name}: momentum conserved", dp < 1e-12 * pscale, f"max |dp| = {dp:.2e} kg m/s")

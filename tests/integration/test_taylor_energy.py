@@ -1,6 +1,6 @@
 """Energy closure in a Taylor test (runs/taylor_cu.opts at 210 m/s, a coarse rod: 6 cells across):
 most of the kinetic energy becomes plastic work, the total energy stays within 0.5 % of the
-impact energy over the whole run, and the entropy never decreases. The rod must also have
+impact energy over the whole run, and the entropy never decreases (at every history line). The rod must also have
 flowed: its intact part (the particles of acting elements) ends at least 15 % shorter, and it
 must not spring back."""
 import numpy as np
@@ -17,7 +17,7 @@ s = kt.summary(out)
 ke0 = h["kinetic_J"][0]
 worst = np.max(np.abs(h["energy_error_J"])) / ke0
 c.check("total energy within 0.5 % of the impact energy at every output", worst <= 5e-3, f"max |error| {worst:.2e}")
-c.check("entropy never decreased (every step)", s["entropy_decreased"] == 0, str(s["entropy_decreased"]))
+c.check("entropy never decreased (at every history line)", s["entropy_decreased"] == 0, str(s["entropy_decreased"]))
 c.check("most of the kinetic energy became plastic work", h["plastic_work_J"][-1] > 0.5 * ke0,
         f"plastic work {h['plastic_work_J'][-1] / ke0:.3f} of the impact energy, kinetic left {h['kinetic_J'][-1] / ke0:.3f}")
 f0 = kt.frame(out, kt.frames(out)[0])
