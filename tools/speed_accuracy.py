@@ -65,9 +65,7 @@ def wave_error(out):
 
 
 def taylor_error(out):
-    z0 = kt.frame(out, kt.frames(out)[0])["position"][:, 2]
-    z = kt.frame(out)["position"][:, 2]
-    ratio = (z.max() - z.min()) / (z0.max() - z0.min())
+    ratio = kt.axial_length_ratio(out)
     return abs(ratio / 0.643 - 1), f"L/L0 {ratio:.4f}"
 
 

@@ -103,10 +103,11 @@ inline double pair_coefficient_mean(double side_i, double side_j) {
 // at an impact interface, 0.80 at zeta = 0.05. The time, s / omega with
 // s = (zeta / 0.05)^(1/3) clamped to [1/2, 1], follows that range: 1/(2 omega) (omega dt = 0.15
 // at C = 0.3) up to zeta = 1/160, 1/omega (omega dt = 0.3, 2.7x inside the range) from 0.05.
-inline double contact_oscillation_time(double omega, double zeta) {
+inline double contact_step_factor(double zeta) {
   const double s = std::cbrt(zeta / 0.05);
-  return (s < 0.5 ? 0.5 : s > 1 ? 1.0 : s) / omega;
+  return s < 0.5 ? 0.5 : s > 1 ? 1.0 : s;
 }
+inline double contact_oscillation_time(double omega, double zeta) { return contact_step_factor(zeta) / omega; }
 
 // Interaction of particles i and j; returns false (and leaves out untouched) when the pair is
 // out of range. vi, vj are the centre velocities. contact = false leaves out the penalty (a pair
@@ -147,17 +148,16 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
   out.dissipation = 0;
   out.heat_to_i = 0;
   out.viscosity = 0;
+  const double w = (vi - vj).dot(e);  // normal relative velocity, for the dampers below
   if (contact && delta > 0 && coef.contact_damping > 0) {
     const double onset = std::min(1.0, delta / (coef.contact_damping_onset * contact_reach));
     const double nu = onset * 2.0 * coef.contact_damping * std::sqrt(k.k * a.mass * b.mass / (a.mass + b.mass));
-    const double w = (vi - vj).dot(e);
     out.force_i -= (nu * w) * e;
     out.dissipation += nu * w * w;
     out.viscosity += nu;
   }
   if (r <= reach) {
     const double nu = coef.viscosity * pair_coefficient_mean(a.rho_cs_A, b.rho_cs_A);
-    const double w = (vi - vj).dot(e);  // normal relative velocity
     out.force_i -= (nu * w) * e;
     out.dissipation += nu * w * w;
     out.viscosity += nu;

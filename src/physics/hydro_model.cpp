@@ -748,6 +748,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   step_times_ = StepTimes{};
   approach_ = ApproachBounds{};
   const double xi = coef.contact_xi;
+  const double contact_step = contact_step_factor(coef.contact_damping);  // contact time x omega
   for (std::size_t i = 0; i < n; ++i) {
     const double* x = X + i * state::block;
     double* f = Xdot + i * state::block;
@@ -783,7 +784,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
     // omega^2 = (k_eos + 2 sum k xi^2 h0^2) / M). RK2 amplifies an undamped oscillation by
     // (omega dt)^4 / 4 per step, which the report's bulk viscosity (c1 = 0.01) outweighs only
     // for omega dt < ~0.2: the oscillation times are 1 / (2 omega), so C = 0.3 gives 0.15. The
-    // contacts carry their own damping and take up to 1 / omega (contact_oscillation_time).
+    // contacts carry their own damping and take up to 1 / omega (contact_step_factor).
     // In an element the longitudinal wave speed sqrt(cs^2 + 4/3 mu/rho) sets the crossing time,
     // and the volumetric term adds its springs on the centre and the stretch.
     const double mu = sum.in_element != 0 ? materials_[view.material[i]].shear_modulus : 0.0;
@@ -799,7 +800,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
       const double* S = sum.contact_tensor;
       const double lambda = std::max({S[0] + std::abs(S[3]) + std::abs(S[5]), S[1] + std::abs(S[3]) + std::abs(S[4]),
                                       S[2] + std::abs(S[4]) + std::abs(S[5])});
-      mode.time[static_cast<int>(StepMode::contact)] = contact_oscillation_time(std::sqrt(2.0 * lambda / m), coef.contact_damping);
+      mode.time[static_cast<int>(StepMode::contact)] = contact_step / std::sqrt(2.0 * lambda / m);
     }
     const double k_stretch = 9.0 * V0 * F * rho * cs * cs + 2 * ksum * xi * xi * h0 * h0 + sum.pair_stretch_stiffness;
     if (!slaved) mode.time[static_cast<int>(StepMode::breathing)] = 0.5 / std::sqrt(k_stretch / M);

@@ -238,3 +238,11 @@ def standing_wave_speed(out, L):
     minima = [i for i in range(1, len(ks) - 1) if ks[i] < ks[i - 1] and ks[i] <= ks[i + 1] and ks[i] < 0.3 * ks.max()]
     tm = np.array([ts[i] for i in minima])
     return (10 * L / np.mean(np.diff(tm)) if len(tm) >= 2 else float("nan")), tm
+
+
+def axial_length_ratio(out):
+    """A Taylor rod's final length over its initial one: the z extent of all its particles in the
+    last output frame over that in the first."""
+    z0 = frame(out, frames(out)[0])["position"][:, 2]
+    z = frame(out)["position"][:, 2]
+    return (z.max() - z.min()) / (z0.max() - z0.min())

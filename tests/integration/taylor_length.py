@@ -21,9 +21,7 @@ def check(speed):
     h = kt.history(out)
     s = kt.summary(out)
     ke0 = h["kinetic_J"][0]
-    z0 = kt.frame(out, kt.frames(out)[0])["position"][:, 2]
-    z = kt.frame(out)["position"][:, 2]
-    ratio = (z.max() - z.min()) / (z0.max() - z0.min())
+    ratio = kt.axial_length_ratio(out)
     target = EXPERIMENT[speed]
     c.check(f"final length within 5 % of the experiment's {target} L0", abs(ratio / target - 1) <= 0.05,
             f"L/L0 = {ratio:.4f} ({100 * (ratio / target - 1):+.1f} %)")
