@@ -28,24 +28,49 @@ bool first_rank() {
   return true;
 }
 
-// Every -options_file FILE of the command line must be readable. PETSc would stop inside
-// PetscInitialize with a traceback; this gives one line naming the file instead.
+// An options file as PETSc reads it: per line, '#' starts a comment, the first token is an
+// option name ("-name") or "alias" with two more tokens; a nested -options_file names another
+// file. Returns the first problem found, naming the file and line ("" if none).
+std::string options_file_problem(const std::string& file, int depth) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) return "-options_file " + file + ": cannot read the options file (it is a directory)";
+  std::ifstream in(file);
+  if (!in) return "-options_file " + file + ": cannot open the options file (" + std::strerror(errno) + ")";
+  if (depth > 16) return "-options_file " + file + ": options files nest more than 16 deep (does one include itself?)";
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    std::istringstream tokens(line);
+    std::string first, second, third;
+    if (!(tokens >> first)) continue;
+    const std::string where = file + " line " + std::to_string(number);
+    if (first == "alias") {
+      if (!(tokens >> second >> third)) return "options file " + where + ": 'alias' needs two names";
+      continue;
+    }
+    if (first[0] != '-' || first.size() < 2)
+      return "options file " + where + ": '" + first + "' is not an option (option lines start with -name)";
+    if (first == "-options_file") {
+      if (!(tokens >> second)) return "options file " + where + ": -options_file is given without a file name";
+      const std::string problem = options_file_problem(second, depth + 1);
+      if (!problem.empty()) return problem.find(" (from ") == std::string::npos ? problem + " (from " + where + ")" : problem;
+    }
+  }
+  return "";
+}
+
+// Every -options_file FILE of the command line, and every file they include, must be readable
+// and well formed. PETSc would stop inside PetscInitialize with a traceback; this gives one line
+// naming the file (and line) instead.
 bool check_options_files(int argc, char** argv) {
   for (int k = 1; k < argc; ++k) {
     if (std::strcmp(argv[k], "-options_file") != 0) continue;
-    std::string problem, file;
-    if (k + 1 >= argc || argv[k + 1][0] == '\0' || argv[k + 1][0] == '-') {
+    std::string problem;
+    if (k + 1 >= argc || argv[k + 1][0] == '\0' || argv[k + 1][0] == '-')
       problem = "-options_file is given without a file name";
-    } else {
-      file = argv[++k];
-      std::error_code ec;
-      if (std::filesystem::is_directory(file, ec)) {
-        problem = "-options_file " + file + ": cannot read the options file (it is a directory)";
-      } else {
-        std::ifstream in(file);
-        if (!in) problem = "-options_file " + file + ": cannot open the options file (" + std::strerror(errno) + ")";
-      }
-    }
+    else
+      problem = options_file_problem(argv[++k], 0);
     if (!problem.empty()) {
       if (first_rank()) std::fprintf(stderr, "kessler: error: %s\n", problem.c_str());
       return false;

@@ -28,7 +28,10 @@ rows = []
 for flyer, target, V in CASES:
     for wide in (True, False):
         name = f"{flyer}_{target}_{V:g}_{'wide' if wide else 'column'}"
-        args, exact = kt.plate_impact_args(flyer, target, V, a.spacing, wide)
+        # As test_strong_shock.py: the column with 32 cells of run (Us needs about 30 to settle),
+        # the wide plate with 16 (its lateral release reaches the axis soon after).
+        size = {} if wide else {"flyer_cells": 40, "target_cells": 48}
+        args, exact = kt.plate_impact_args(flyer, target, V, a.spacing, wide, depth_cells=16 if wide else 32, frames=16, **size)
         t0 = time.time()
         out, _ = k.run(name, args + extra, timeout=3600)
         wall = time.time() - t0

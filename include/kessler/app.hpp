@@ -39,6 +39,12 @@ struct RunConfig {
   double checkpoint_interval = 0;
   long checkpoint_keep = 2;
   std::string restart;
+  // A fresh run into a directory that holds checkpoints deletes them instead of refusing.
+  bool replace_checkpoints = false;
+  // The options that define the scene and the model, each with the value it took: a checkpoint
+  // stores them and a restart must give the same (run control, integrator and output may change).
+  std::vector<std::pair<std::string, std::string>> scene_options;
+  std::vector<std::string> warnings;  // options given that do nothing, printed on stderr
   // Decomposition over ranks: repartition when the work of the most loaded rank exceeds the
   // mean by balance_tolerance, or every balance_interval steps (0: only then).
   double balance_tolerance = 0.1;

@@ -76,7 +76,8 @@
 // centroid deformation gradient, xi_p the tie's plastic offset (ElementInternal), added to
 // deviatoric_energy. Zero for linear fields, objective; without it the body centre sits in a
 // spring of stiffness K a / 36 (the corners' patch volumes) and resonates with shear waves.
-// It yields (relax_centre_tie) so that plastic flow does not store energy in it.
+// It yields (relax_centre_tie) so that plastic flow does not store energy in it, at a stretch
+// set by the element's yield stress plus a friction on its pressure (HydroModel).
 //
 // Cost (one call, 2-core EPYC, -O3 -march=x86-64-v2): ~270 ns centroid, ~540 ns full (~360 ns
 // full with -march=x86-64-v3, which element.cpp builds as a second version the loader picks on
@@ -176,6 +177,16 @@ ElementResult element_response(const ElementReference& ref, const std::array<Eig
 // The centre tie's stretch t = xbar + F xi_p - x_8 (F at the centroid): W_tie = 1/2 (1 - d) k |t|^2.
 Eigen::Vector3d centre_tie_vector(const ElementReference& ref, const std::array<Eigen::Vector3d, 9>& x,
                                   const Eigen::Vector3d& tie_offset);
+// The stretch at which the centre tie of an element of edge a yields (docs/method.md §2a): the
+// von Mises elastic strain at yield times a, where the stress is the element's yield stress Y plus
+// a friction f on its pressure P beyond onset (all in one pressure unit):
+// a (Y + f <P - onset>) / (3 mu).
+inline double centre_tie_yield_length(double edge, double yield_stress, double pressure, double friction, double onset,
+                                      double mu) {
+  const double excess = pressure > onset ? pressure - onset : 0.0;
+  return edge * (yield_stress + friction * excess) / (3.0 * mu);
+}
+
 // The tie's plastic flow, a radial return at fixed positions: when |t| exceeds yield_length,
 // tie_offset moves so that t keeps its direction and |t| = yield_length, and the function returns
 // true (the tie's energy can only fall). Unchanged, false, otherwise.

@@ -131,6 +131,15 @@ struct ModelSettings {
   // ... which yields when its stretch |t| exceeds this times a Y / (3 mu) (the von Mises elastic
   // strain at yield over the cell edge): plastic flow does not store energy in it (inf: elastic).
   double lattice_tie_yield = 1.0;
+  // ... plus this friction coefficient times the element's pressure (compression only): the tie
+  // then holds the body centre in its cube in a strong shock, where Y is small against P or zero
+  // in a melt. With Y alone the tie yielded in the front, the centres lagged a quarter cell behind
+  // their corners and stayed there, and the shocked column lost 20 % of its stress at 8 km/s.
+  double lattice_tie_friction = 0.3;
+  // ... on the pressure above this fraction of the material's bulk modulus K0: below it (a Taylor
+  // rod, 1-7 GPa against K0 = 137 GPa for copper) the tie flows at Y as it must, or it stores
+  // the energy of large plastic flow (the 210 m/s rod 5.7 % too long with the friction from P = 0).
+  double lattice_tie_friction_onset = 0.1;
   // Failure criteria on the stress after the step's plastic flow (true), or on the elastic trial
   // stress before it (the report's order: the trial overshoot grows with the step, and in a shock
   // front it exceeds the failure shear stress of material that is only flowing).
@@ -404,6 +413,7 @@ class HydroModel {
   std::vector<int> held_;                       // per particle: acting, uneroded elements that hold it
   std::vector<char> slaved_;                    // lattice volume: per particle, held by the intact lattice
   std::vector<double> lattice_weight_;          // ... and its Omega_i
+  std::vector<double> lattice_load_;            // ... and Q_i / Omega_i in this right-hand side
   std::vector<char> lattice_needed_;            // many ranks: particles whose pairs the lattice forces read
   std::vector<char> limbo_;                     // per body centre: eroded, acting (not yet released)
   std::vector<int> body_planes_;                // per body: the planes that cut it (bit k)

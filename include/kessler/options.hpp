@@ -5,6 +5,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace kessler {
@@ -48,11 +49,17 @@ class OptionReader {
   void reject_unused(const std::vector<std::string>& prefixes) const;
   // Names (without '-') of every option in the database that nothing has read so far.
   std::vector<std::string> unused_names() const;
+  // Every option read so far with the value it took (given or default), in reading order: what
+  // a checkpoint records of its run so that a restart can refuse other scene options.
+  const std::vector<std::pair<std::string, std::string>>& values() const { return values_; }
 
  private:
   bool raw(const std::string& name, std::string* value) const;
   void record(const std::string& name, const std::string& def, const std::string& unit, const std::string& help);
+  template <class T>
+  T took(const std::string& name, T value, const std::string& text);
   std::vector<Entry> entries_;
+  std::vector<std::pair<std::string, std::string>> values_;
 };
 
 std::string format_real(double v);

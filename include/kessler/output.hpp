@@ -142,11 +142,12 @@ void write_summary_json(MPI_Comm comm, const std::string& path,
 //
 // dir/checkpoint_%08ld.h5 (the step): the full state of a run, written by rank 0 to a
 // temporary name (.tmp), flushed to disk and renamed, so a file with the final name is
-// complete. Root attributes: format "kessler checkpoint", version 1, and the caller's named
+// complete. Root attributes: format "kessler checkpoint", version 2, and the caller's named
 // numbers (double) and strings; datasets /particles/<name> (rows x components, float64 or
 // int64) and /<name> for other arrays.
 inline constexpr const char* kCheckpointFormat = "kessler checkpoint";
-inline constexpr int kCheckpointVersion = 1;
+// Version 2 records the scene's options and the failure criteria by name.
+inline constexpr int kCheckpointVersion = 2;
 
 struct CheckpointArray {
   std::string name;            // [A-Za-z0-9_]+, unique

@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <map>
+#include <set>
+#include <sstream>
 
 #include "kessler/app.hpp"
 
@@ -39,6 +42,56 @@ CheckpointArray integer_array(const std::string& name, std::size_t components, s
 template <class T>
 std::vector<long long> widened(const T* data, std::size_t count) {
   return std::vector<long long>(data, data + count);
+}
+
+// One "name value" line per option.
+std::string scene_options_text(const std::vector<std::pair<std::string, std::string>>& options) {
+  std::string text;
+  for (const auto& [name, value] : options) text += name + " " + value + "\n";
+  return text;
+}
+
+std::map<std::string, std::string> parse_scene_options(const std::string& text) {
+  std::map<std::string, std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto space = line.find(' ');
+    if (space == std::string::npos) continue;
+    out[line.substr(0, space)] = line.substr(space + 1);
+  }
+  return out;
+}
+
+std::string failure_mode_names() {
+  std::vector<std::string> names;
+  for (int k = 0; k < failure_mode_count; ++k) names.emplace_back(failure_mode_name(k));
+  return join(names, ",");
+}
+
+// A restart continues the run the checkpoint holds: the scene and model options must be the
+// ones it was written with. Throws InputError naming the options that differ.
+void check_scene_options(const std::string& path, const std::string& saved_text,
+                         const std::vector<std::pair<std::string, std::string>>& now_list) {
+  const auto saved = parse_scene_options(saved_text);
+  std::map<std::string, std::string> now(now_list.begin(), now_list.end());
+  std::vector<std::string> differ;
+  auto value = [](const std::map<std::string, std::string>& m, const std::string& name) {
+    const auto it = m.find(name);
+    return it == m.end() ? std::string("(not set)") : it->second.empty() ? std::string("''") : it->second;
+  };
+  std::set<std::string> names;
+  for (const auto& nv : saved) names.insert(nv.first);
+  for (const auto& nv : now) names.insert(nv.first);
+  for (const auto& name : names)
+    if (value(saved, name) != value(now, name))
+      differ.push_back("-" + name + " " + value(now, name) + " (checkpoint: " + value(saved, name) + ")");
+  if (differ.empty()) return;
+  const std::size_t shown = std::min<std::size_t>(differ.size(), 8);
+  std::string list = join(std::vector<std::string>(differ.begin(), differ.begin() + shown), "; ");
+  if (differ.size() > shown) list += "; and " + std::to_string(differ.size() - shown) + " more";
+  throw InputError("-kessler_restart " + path + ": these options differ from the run the checkpoint holds: " + list +
+                   ". A restart may change only the run's end, outputs, checkpoints, integrator, step and decomposition");
 }
 
 // The checkpoint a restart names: a file, or a directory's latest (a torn one is reported).
@@ -145,7 +198,9 @@ PetscErrorCode WriteCheckpoint(AppCtx* ctx, double time, long step) {
   c.strings = {{"ts_type", ts_name},
                {"bodies", join(ctx->config.body_names, ",")},
                {"materials", material_names(*ctx->model)},
-               {"options", all_options ? all_options : ""}};
+               {"options", all_options ? all_options : ""},
+               {"scene_options", scene_options_text(ctx->config.scene_options)},
+               {"failure_modes", failure_mode_names()}};
   PetscCall(PetscFree(all_options));
   const EnergyBalance& b0 = ctx->initial;
   c.numbers = {{"time_us", time},
@@ -245,6 +300,8 @@ PetscErrorCode ReadRestart(AppCtx* ctx, ParticleSet* particles) {
     };
     mismatch("bodies", c->string("bodies"), join(cfg.body_names, ","));
     mismatch("materials", c->string("materials"), material_names(*ctx->model));
+    mismatch("failure criteria", c->string("failure_modes"), failure_mode_names());
+    check_scene_options(path, c->string("scene_options"), cfg.scene_options);
     const CheckpointArray& st = c->particle_field("state");
     const CheckpointArray& corners = c->particle_field("corners");
     if (st.integer || st.components != static_cast<std::size_t>(state::block) || corners.components != 8)
@@ -277,7 +334,9 @@ PetscErrorCode ReadRestart(AppCtx* ctx, ParticleSet* particles) {
       throw InputError("-kessler_restart " + path + ": the particle fields disagree in length");
     // Present before anything is written (ResumeFromRestart reads them).
     c->array("grace_pairs");
-    c->array("failed");
+    if (c->array("failed").components != static_cast<std::size_t>(failure_mode_count))
+      throw InputError("-kessler_restart " + path + ": the failure counts have " + std::to_string(c->array("failed").components) +
+                       " columns, this kessler has " + std::to_string(failure_mode_count) + " criteria");
     c->array("list_positions");
     c->array("list_radii");
   } catch (const InputError&) {

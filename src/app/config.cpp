@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -28,7 +30,8 @@ const char* parameter_unit(const std::string& p) {
 
 // The material called `name`: built-in (with -material_NAME_PARAM overrides), or an ideal gas
 // defined by -material_NAME_gamma, _cv, _rho0.
-Material resolve_material(OptionReader& opt, const std::string& name, const std::string& option) {
+Material resolve_material(OptionReader& opt, const std::string& name, const std::string& option,
+                          std::vector<std::string>& warnings) {
   Material m;
   const auto names = builtin_material_names();
   const std::string pre = "material_" + name + "_";
@@ -51,6 +54,8 @@ Material resolve_material(OptionReader& opt, const std::string& name, const std:
     const std::string key = pre + p;
     if (!opt.has(key)) continue;
     const double v = opt.real(key, interface_value(m, p), parameter_unit(p), "material parameter override");
+    if (p == "b")  // the table's column, kept as data: the EOS here holds Gamma rho constant
+      warnings.push_back("-" + key + " does nothing: the Mie-Gruneisen EOS holds Gamma rho constant (docs/method.md §8)");
     try {
       set_material_parameter(m, p, v);
     } catch (const std::exception& e) {
@@ -63,7 +68,34 @@ Material resolve_material(OptionReader& opt, const std::string& name, const std:
   return m;
 }
 
-std::vector<SymmetryPlane> read_symmetry(OptionReader& opt) {
+// Options that a restart may change: when and how long to run, what to write, the integrator and
+// its step, and the decomposition. Every other option read defines the scene or the model.
+bool run_control_option(const std::string& name) {
+  static const std::set<std::string> names = {
+      "ts_type", "ts_max_time", "kessler_output_dir", "kessler_output_interval", "kessler_cfl", "kessler_dt_min",
+      "kessler_energy_error_limit", "kessler_dt_fixed", "kessler_history_interval", "kessler_progress_interval",
+      "kessler_max_steps", "kessler_rezone_interval", "kessler_rezone_box", "kessler_checkpoint_interval",
+      "kessler_checkpoint_keep", "kessler_restart", "kessler_replace_checkpoints", "kessler_balance_tolerance",
+      "kessler_balance_interval", "kessler_partition", "kessler_skin"};
+  return names.count(name) > 0;
+}
+
+// The scene's options with their values, and every parameter of the materials in use (given
+// or from the table), for the checkpoint's record.
+std::vector<std::pair<std::string, std::string>> scene_options(const OptionReader& opt, const std::vector<Material>& materials) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& nv : opt.values())
+    if (!run_control_option(nv.first)) out.push_back(nv);
+  for (const Material& m : materials)
+    for (const auto& p : material_parameter_names(m)) {
+      const std::string name = "material_" + m.name + "_" + p;
+      if (std::none_of(out.begin(), out.end(), [&](const auto& nv) { return nv.first == name; }))
+        out.emplace_back(name, format_real(interface_value(m, p)));
+    }
+  return out;
+}
+
+std::vector<SymmetryPlane> read_symmetry(OptionReader& opt, std::vector<std::string>& warnings) {
   std::vector<SymmetryPlane> planes;
   auto axes_of = [&](const std::string& option, const std::vector<std::string>& items) {
     std::vector<int> axes;
@@ -84,6 +116,10 @@ std::vector<SymmetryPlane> read_symmetry(OptionReader& opt) {
                              opt.list("kessler_symmetry_upper", "", "upper planes of symmetry (keep the side below), with -kessler_symmetry_upper_origin: with lower planes they confine a column"));
   const Eigen::Vector3d upper_origin = opt.vector3("kessler_symmetry_upper_origin", Eigen::Vector3d::Zero(), "cm",
                                                    "the point that -kessler_symmetry_upper planes pass through");
+  if (lower.empty() && opt.has("kessler_symmetry_origin"))
+    warnings.push_back("-kessler_symmetry_origin does nothing without -kessler_symmetry");
+  if (upper.empty() && opt.has("kessler_symmetry_upper_origin"))
+    warnings.push_back("-kessler_symmetry_upper_origin does nothing without -kessler_symmetry_upper");
   for (int a : lower) planes.push_back(SymmetryPlane{a, origin[a], +1});
   for (int a : upper) {
     for (int b : lower)
@@ -314,6 +350,10 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
                                             "time between checkpoints (full state, HDF5, in the output directory; 0: off)");
   cfg.checkpoint_keep = opt.integer("kessler_checkpoint_keep", 2, "checkpoints kept (the older ones are deleted)", 1);
   cfg.restart = opt.string("kessler_restart", "", "continue from this checkpoint file, or from the latest checkpoint in this directory");
+  if (opt.has("kessler_restart") && cfg.restart.empty())
+    throw InputError("-kessler_restart is given without a value: name a checkpoint file or the directory that holds it");
+  cfg.replace_checkpoints = opt.boolean("kessler_replace_checkpoints", false,
+                                        "a fresh run into a directory that holds checkpoints deletes them (otherwise it refuses)");
   cfg.balance_tolerance = opt.nonnegative("kessler_balance_tolerance", 0.1, "",
                                           "many ranks: repartition when the most loaded rank exceeds the mean work by this fraction");
   cfg.balance_interval = opt.integer("kessler_balance_interval", 0, "many ranks: also repartition every this many steps (0: never)", 0);
@@ -352,8 +392,22 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
                                      "stress the failure criteria judge: after the step's plastic flow, or the elastic trial "
                                      "stress before it (the report's order; default with the bonded and tension volumes)") ==
                           "after_flow";
-  ms.lattice_tie_yield = opt.positive("kessler_lattice_tie_yield", ms.lattice_tie_yield, "",
-                                      "lattice volume: the centre tie yields at a stretch of this times a Y / (3 mu) (inf: elastic)");
+  {
+    // A number > 0, or inf for an elastic tie (the one option whose value may be infinite).
+    const std::string text = opt.string("kessler_lattice_tie_yield", format_real(ms.lattice_tie_yield),
+                                        "lattice volume: the centre tie yields at a stretch of this times a Y / (3 mu) (inf: elastic)");
+    char* end = nullptr;
+    const double v = text == "inf" ? std::numeric_limits<double>::infinity() : std::strtod(text.c_str(), &end);
+    if (text != "inf" && (text.empty() || *end != '\0' || !(v > 0) || !std::isfinite(v)))
+      throw InputError("-kessler_lattice_tie_yield: '" + text + "' is not a number > 0 or inf");
+    ms.lattice_tie_yield = v;
+  }
+  ms.lattice_tie_friction = opt.nonnegative("kessler_lattice_tie_friction", ms.lattice_tie_friction, "",
+                                            "lattice volume: the centre tie yields at the element's Y plus this times its "
+                                            "pressure above the onset (0: at Y alone)");
+  ms.lattice_tie_friction_onset = opt.nonnegative("kessler_lattice_tie_friction_onset", ms.lattice_tie_friction_onset, "",
+                                                  "lattice volume: the tie's friction acts on the pressure above this "
+                                                  "times the material's bulk modulus K0");
   ms.lattice_linear_viscosity = opt.nonnegative("kessler_lattice_viscosity_linear", ms.lattice_linear_viscosity, "",
                                                 "lattice volume: linear coefficient of the sub-element shock viscosity");
   ms.lattice_quadratic_viscosity = opt.nonnegative("kessler_lattice_viscosity_quadratic", ms.lattice_quadratic_viscosity, "",
@@ -397,7 +451,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   opt.document("kessler_yield_alpha", "1", "", "alpha of the report's yield model");
   opt.document("kessler_yield_beta", "1", "", "beta of the report's yield model");
 
-  std::vector<SymmetryPlane> planes = read_symmetry(opt);
+  std::vector<SymmetryPlane> planes = read_symmetry(opt, cfg.warnings);
   cfg.body_names = opt.list("scene_bodies", "", "names of the bodies of the scene, comma separated");
   if (cfg.help) {
     // -help: list the options and stop before anything is built or written.
@@ -448,7 +502,26 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
       spec.sine_waves = mode[2];
       spec.sine_cosine = std::string(kind) == "cosine";
     }
-    if (spec.temperature < 0) throw InputError("-" + pre + "temperature must be > 0 (got " + format_real(spec.temperature) + ")");
+    if (opt.has(pre + "temperature") && !(spec.temperature > 0))
+      throw InputError("-" + pre + "temperature must be > 0 K (got " + format_real(spec.temperature) +
+                       "; leave it out for the material's reference temperature)");
+    // Geometry fields the shape does not use: given, they would do nothing.
+    {
+      std::vector<std::string> used;
+      switch (g.shape) {
+        case ShapeKind::sphere: used = {"diameter"}; break;
+        case ShapeKind::hollow_sphere: used = {"diameter", "inner_diameter"}; break;
+        case ShapeKind::cylinder: used = {"diameter", "length", "axis"}; break;
+        case ShapeKind::hollow_cylinder: used = {"diameter", "inner_diameter", "length", "axis"}; break;
+        case ShapeKind::box: used = {"size"}; break;
+      }
+      for (const char* field : {"diameter", "inner_diameter", "length", "axis", "size"})
+        if (opt.has(pre + field) && std::find(used.begin(), used.end(), field) == used.end()) {
+          std::vector<std::string> names;
+          for (const auto& u : used) names.push_back("-" + pre + u);
+          cfg.warnings.push_back("-" + pre + field + " does nothing for a " + shape + " (it uses " + join(names) + ")");
+        }
+    }
     try {
       validate_geometry(g);
     } catch (const std::invalid_argument& e) {
@@ -456,7 +529,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     }
     auto it = std::find(material_names.begin(), material_names.end(), mat);
     if (it == material_names.end()) {
-      materials.push_back(resolve_material(opt, mat, "-" + pre + "material"));
+      materials.push_back(resolve_material(opt, mat, "-" + pre + "material", cfg.warnings));
       material_names.push_back(mat);
       spec.material = static_cast<int>(materials.size() - 1);
     } else {
@@ -520,6 +593,9 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   opt.reject_unused(prefixes);
   reject_unknown_bodies(opt, cfg.body_names);
   check_time_stepper_options(comm, opt, ts_type);
+
+  cfg.scene_options = scene_options(opt, materials);
+  for (const auto& w : cfg.warnings) PetscCall(PetscFPrintf(comm, PETSC_STDERR, "kessler: warning: %s\n", w.c_str()));
 
   std::vector<MaterialModel> models;
   for (std::size_t k = 0; k < materials.size(); ++k) {

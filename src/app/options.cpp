@@ -76,15 +76,26 @@ void OptionReader::document(const std::string& name, const std::string& default_
   record(name, default_text, unit, help);
 }
 
+template <class T>
+T OptionReader::took(const std::string& name, T value, const std::string& text) {
+  for (auto& nv : values_)
+    if (nv.first == name) {
+      nv.second = text;
+      return value;
+    }
+  values_.emplace_back(name, text);
+  return value;
+}
+
 double OptionReader::real(const std::string& name, double def, const std::string& unit, const std::string& help) {
   record(name, format_real(def), unit, help);
   std::string text;
-  if (!raw(name, &text)) return def;
+  if (!raw(name, &text)) return took(name, def, format_real(def));
   double v;
   if (text.empty()) throw InputError("-" + name + " is given without a value (expected a number" + (unit.empty() ? "" : " in " + unit) + ")");
   if (!parse_double(text, &v))
     throw InputError("-" + name + ": '" + text + "' is not a number" + (unit.empty() ? "" : " (unit: " + unit + ")"));
-  return v;
+  return took(name, v, format_real(v));
 }
 
 double OptionReader::positive(const std::string& name, double def, const std::string& unit, const std::string& help) {
@@ -103,30 +114,30 @@ double OptionReader::nonnegative(const std::string& name, double def, const std:
 long OptionReader::integer(const std::string& name, long def, const std::string& help, long min_value) {
   record(name, std::to_string(def), "", help);
   std::string text;
-  if (!raw(name, &text)) return def;
+  if (!raw(name, &text)) return took(name, def, std::to_string(def));
   char* end = nullptr;
   errno = 0;
   if (text.empty()) throw InputError("-" + name + " is given without a value (expected an integer)");
   const long v = std::strtol(text.c_str(), &end, 10);
   if (errno || *end != '\0') throw InputError("-" + name + ": '" + text + "' is not an integer");
   if (v < min_value) throw InputError("-" + name + " must be >= " + std::to_string(min_value) + " (got " + text + ")");
-  return v;
+  return took(name, v, std::to_string(v));
 }
 
 bool OptionReader::boolean(const std::string& name, bool def, const std::string& help) {
   record(name, def ? "true" : "false", "", help);
   std::string text;
-  if (!raw(name, &text)) return def;
-  if (text.empty() || text == "true" || text == "1" || text == "yes" || text == "on") return true;
-  if (text == "false" || text == "0" || text == "no" || text == "off") return false;
+  if (!raw(name, &text)) return took(name, def, def ? "true" : "false");
+  if (text.empty() || text == "true" || text == "1" || text == "yes" || text == "on") return took(name, true, "true");
+  if (text == "false" || text == "0" || text == "no" || text == "off") return took(name, false, "false");
   throw InputError("-" + name + ": '" + text + "' is not a boolean (true or false)");
 }
 
 std::string OptionReader::string(const std::string& name, const std::string& def, const std::string& help) {
   record(name, def, "", help);
   std::string text;
-  if (!raw(name, &text)) return def;
-  return text;
+  if (!raw(name, &text)) return took(name, def, def);
+  return took(name, text, text);
 }
 
 std::string OptionReader::choice(const std::string& name, const std::string& def,
@@ -134,10 +145,10 @@ std::string OptionReader::choice(const std::string& name, const std::string& def
   const std::string all = join(choices);
   record(name, def, "", help + " (" + all + ")");
   std::string text;
-  if (!raw(name, &text)) return def;
+  if (!raw(name, &text)) return took(name, def, def);
   if (text.empty()) throw InputError("-" + name + " is given without a value (known: " + all + ")");
   for (const auto& c : choices)
-    if (c == text) return text;
+    if (c == text) return took(name, text, text);
   throw InputError("-" + name + ": unknown value '" + text + "' (known: " + all + ")");
 }
 
@@ -145,7 +156,8 @@ Eigen::Vector3d OptionReader::vector3(const std::string& name, const Eigen::Vect
                                       const std::string& help) {
   record(name, format_real(def[0]) + "," + format_real(def[1]) + "," + format_real(def[2]), unit, help);
   std::string text;
-  if (!raw(name, &text)) return def;
+  auto text_of = [](const Eigen::Vector3d& v) { return format_real(v[0]) + "," + format_real(v[1]) + "," + format_real(v[2]); };
+  if (!raw(name, &text)) return took(name, def, text_of(def));
   if (text.empty()) throw InputError("-" + name + " is given without a value (expected three comma-separated numbers x,y,z)");
   const auto parts = split(text, ',');
   Eigen::Vector3d v;
@@ -153,7 +165,7 @@ Eigen::Vector3d OptionReader::vector3(const std::string& name, const Eigen::Vect
   for (int d = 0; d < 3; ++d)
     if (!parse_double(parts[d], &v[d]))
       throw InputError("-" + name + ": '" + parts[d] + "' in '" + text + "' is not a number");
-  return v;
+  return took(name, v, text_of(v));
 }
 
 std::vector<std::string> OptionReader::list(const std::string& name, const std::string& def, const std::string& help) {
@@ -161,12 +173,12 @@ std::vector<std::string> OptionReader::list(const std::string& name, const std::
   std::string text = def;
   raw(name, &text);
   std::vector<std::string> out;
-  if (text.empty()) return out;
+  if (text.empty()) return took(name, out, "");
   for (const auto& item : split(text, ',')) {
     if (item.empty()) throw InputError("-" + name + ": empty item in list '" + text + "'");
     out.push_back(item);
   }
-  return out;
+  return took(name, out, join(out, ","));
 }
 
 std::vector<double> OptionReader::reals(const std::string& name, const std::string& def, const std::string& unit,
@@ -175,13 +187,15 @@ std::vector<double> OptionReader::reals(const std::string& name, const std::stri
   std::string text = def;
   raw(name, &text);
   std::vector<double> out;
-  if (text.empty()) return out;
+  std::vector<std::string> texts;
+  if (text.empty()) return took(name, out, "");
   for (const auto& item : split(text, ',')) {
     double v;
     if (!parse_double(item, &v)) throw InputError("-" + name + ": '" + item + "' in '" + text + "' is not a number");
     out.push_back(v);
+    texts.push_back(format_real(v));
   }
-  return out;
+  return took(name, out, join(texts, ","));
 }
 
 void OptionReader::print_help(std::ostream& os) const {

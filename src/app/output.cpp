@@ -431,6 +431,18 @@ void ParticleOutput::resume(double time_us) {
   on_rank0(comm_, [&] { write_xdmf(); });
 }
 
+namespace {
+// Units of the frame fields in interface units ("" for counts, flags and ratios).
+const char* field_unit(const std::string& name) {
+  static const std::pair<const char*, const char*> units[] = {
+      {"position", "cm"},    {"velocity", "km/s"},  {"density", "g/cm^3"},           {"pressure", "GPa"},
+      {"temperature", "K"}, {"specific_internal_energy", "J/kg"}, {"equivalent_stress", "GPa"}};
+  for (const auto& [field, unit] : units)
+    if (name == field) return unit;
+  return "";
+}
+}  // namespace
+
 void ParticleOutput::write_hdf5(const ParticleFrame& f, const std::string& group_name,
                                 unsigned long long offset, unsigned long long n_total) {
   H5QuietErrors quiet;
@@ -484,13 +496,17 @@ void ParticleOutput::write_hdf5(const ParticleFrame& f, const std::string& group
   for (std::size_t i = 0; i < f.n_local; ++i)
     connectivity[i] = static_cast<long long>(offset + i);
   put("connectivity", H5T_STD_I64LE, H5T_NATIVE_LLONG, connectivity.data(), 1, nullptr);
-  for (const auto& [name, data] : f.extra_scalars) put(name.c_str(), F64, D, data, 1, nullptr);
+  for (const auto& [name, data] : f.extra_scalars) {
+    const char* unit = field_unit(name);
+    put(name.c_str(), F64, D, data, 1, *unit ? unit : nullptr);
+  }
 
   dxpl.reset();
   h5_check_status(group.reset(), "H5Gclose(" + group_name + ")", file);
   fapl.reset();
   h5_check_status(h5.reset(), "H5Fclose", file);
 }
+
 
 void ParticleOutput::write_xdmf() const {
   std::ostringstream x;
@@ -506,15 +522,21 @@ void ParticleOutput::write_xdmf() const {
       << "\" NumberType=\"" << type << "\" Precision=\"" << precision << "\" Format=\"HDF\">"
       << kParticleFileName << ":/" << e.group << "/" << dataset << "</DataItem>\n";
   };
+  // The unit is in the attribute's name, which is what ParaView shows (velocity is km/s beside
+  // positions in cm), and in an Information element.
   auto attribute = [&](const Entry& e, const std::string& name, const char* type, int precision,
                        bool vector) {
-    x << "        <Attribute Name=\"" << name << "\" AttributeType=\""
+    const std::string unit = field_unit(name);
+    x << "        <Attribute Name=\"" << name << (unit.empty() ? "" : " [" + unit + "]") << "\" AttributeType=\""
       << (vector ? "Vector" : "Scalar") << "\" Center=\"Node\">\n";
+    if (!unit.empty()) x << "          <Information Name=\"units\" Value=\"" << unit << "\"/>\n";
     item(e, name.c_str(), type, precision, vector);
     x << "        </Attribute>\n";
   };
   for (const Entry& e : entries_) {
     x << "      <Grid Name=\"" << e.group << "\" GridType=\"Uniform\">\n"
+      << "        <Information Name=\"units\" Value=\"time us, position cm, velocity km/s, density g/cm^3, pressure GPa, "
+         "temperature K, specific_internal_energy J/kg, equivalent_stress GPa\"/>\n"
       << "        <Time Value=\"" << format_double(e.time_us) << "\"/>\n"
       << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.n_total
       << "\" NodesPerElement=\"1\">\n";

@@ -2,6 +2,8 @@
 // option), the stable step set before each step, per-step checks, segments between outputs
 // and rezoning passes.
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 
@@ -358,6 +360,24 @@ PetscErrorCode RunSimulation(AppCtx* ctx) {
   std::string error;
   if (!make_output_directory(cfg.output_dir, &error)) throw InputError("-kessler_output_dir: " + error);
   const bool restart = static_cast<bool>(ctx->restart);
+  if (!restart) {
+    // Another run's checkpoints: a later restart would mix the two runs, and deleting them
+    // silently could lose a long run. Refuse unless told to replace them.
+    std::vector<std::string> torn;
+    auto found = list_checkpoints(cfg.output_dir, &torn);
+    found.insert(found.end(), torn.begin(), torn.end());
+    if (!found.empty() && !cfg.replace_checkpoints)
+      throw InputError("-kessler_output_dir " + cfg.output_dir + " holds another run's checkpoints (" +
+                       std::filesystem::path(found.front()).filename().string() +
+                       (found.size() > 1 ? " and " + std::to_string(found.size() - 1) + " more" : std::string()) +
+                       "): continue it with -kessler_restart " + cfg.output_dir +
+                       ", write elsewhere, or give -kessler_replace_checkpoints to delete them");
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(ctx->comm, &rank));
+    PetscCallMPI(MPI_Barrier(ctx->comm));  // every rank has looked before rank 0 deletes
+    if (rank == 0)
+      for (const auto& f : found) std::remove(f.c_str());
+  }
   ctx->particle_output = std::make_unique<ParticleOutput>(ctx->comm, cfg.output_dir);
   if (restart) {
     // The outputs of the run go on from the checkpoint: what was written after it is dropped.

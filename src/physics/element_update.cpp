@@ -184,11 +184,14 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
         next.plastic_strain = 0.5 * (E + E.transpose());
         s[state::effective_plastic_strain] = eps_p + flow.effective_plastic_strain_increment;
       }
-      // Lattice volume: the centre tie flows at the yield stress of its element (element.hpp).
+      // Lattice volume: the centre tie flows at the yield stress of its element plus a friction
+      // on its pressure (element.hpp), so that it holds the body centre in a shocked or molten cube.
       if (settings_.lattice && std::isfinite(settings_.lattice_tie_yield)) {
         const double a = view.h0[e] / reference_radius(1.0);
         const double yield_length =
-            settings_.lattice_tie_yield * a * mm.yield->yield_stress(ys) / (3.0 * mm.shear_modulus);
+            settings_.lattice_tie_yield * centre_tie_yield_length(a, mm.yield->yield_stress(ys), P, settings_.lattice_tie_friction,
+                                                                  settings_.lattice_tie_friction_onset * mm.bulk_modulus,
+                                                                  mm.shear_modulus);
         relax_centre_tie(element_reference(view.h0[e]), in.x, yield_length, next.tie_offset);
       }
     }

@@ -298,8 +298,20 @@ void HydroModel::mark_bound_pairs(const ParticleView& view, const double* X) {
   if (settings_.lattice) mark_lattice(view, X);
   // Pairs in grace that are not listed have separated beyond reach: their grace ends here.
   decltype(grace_) listed_grace;
+  // The ids with a pair in grace: a listed pair is looked up only if both have one (the hash
+  // lookups were 7 % of a sphere-on-plate run while elements fail).
+  std::vector<char> has_grace;
+  if (!grace_.empty()) {
+    has_grace.assign(local_of_id_.size(), 0);
+    for (const PairKey& key : grace_)
+      for (int id : {key.lo, key.hi})
+        if (id >= 0 && static_cast<std::size_t>(id) < has_grace.size()) has_grace[id] = 1;
+  }
+  auto may_be_in_grace = [&](int id) {
+    return id < 0 || static_cast<std::size_t>(id) >= has_grace.size() || has_grace[id];
+  };
   auto in_grace = [&](int i, int j, int crossed_planes, std::size_t p) {
-    if (grace_.empty()) return false;
+    if (grace_.empty() || !may_be_in_grace(view.id[i]) || !may_be_in_grace(view.id[j])) return false;
     const PairKey key = pair_key(view, i, j, crossed_planes);
     if (!grace_.count(key)) return false;
     listed_grace.insert(key);
@@ -667,24 +679,32 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   // force on the stretch through dF_i/dJ_i = 1/(3 F_i^2). A sub-element bulk viscosity
   // p_v = -c1 rho cs h (dV^(j)/dt)/(3 V0^(j)) stands for the particle's, whose stretch the
   // lattice now sets; its dissipation goes to the five particles by mass share.
+  // Q_i / Omega_i of each held particle, once: its sums hold the pairs' stretch force by now (the
+  // elements add none to a held particle's stretch without the bonded volumetric term).
+  if (settings_.lattice) {
+    lattice_load_.assign(n_real_, 0.0);
+    for (std::size_t k = 0; k < n_real_ && k < n; ++k) {
+      if (!slaved_[k]) continue;
+      const double F = X[k * state::block + state::stretch];
+      const double Q = reference_volume(view.h0[k]) * thermo_.pressure[k] + sums_[k].stretch_force / (3 * F * F);
+      lattice_load_[k] = Q / lattice_weight_[k];
+    }
+  }
   auto add_lattice_forces = [&](const ElementInputs& in, ElementForces& f) {
     const int b = in.nodes[8];
     if (!intact_element(X, static_cast<std::size_t>(b))) return;  // its sub-elements hold no particle's volume
     const SubElementVolumes sv = sub_element_volumes(in.x);
     const ElementReference& ref = element_reference(view.h0[b]);
     double q[9], images[9], share[9], rho[9], h[9], cs[9];
+    // The element's shares of the particles' sums, added to them once at the end.
+    double dissipation_of[9] = {}, ratio_of[9] = {}, rate_of[9] = {};
     std::array<Eigen::Vector3d, 9> v;
     for (int a = 0; a < 9; ++a) {
       const int k = in.nodes[a];
       const double* x = X + static_cast<std::size_t>(k) * state::block;
       v[a] = Eigen::Vector3d(x[state::p], x[state::p + 1], x[state::p + 2]) / in.mass[a];
       images[a] = mirrors_.empty() ? 1.0 : mirrors_.images_sharing(view.flags[k]);
-      q[a] = 0;
-      if (slaved_[k]) {
-        const double F = x[state::stretch];
-        const double Q = reference_volume(view.h0[k]) * thermo_.pressure[k] + sums_[k].stretch_force / (3 * F * F);
-        q[a] = Q / lattice_weight_[k];
-      }
+      q[a] = lattice_load_[k];
       rho[a] = thermo_.density[k];
       h[a] = side_[k].h;
       cs[a] = thermo_.sound_speed[k];
@@ -705,9 +725,10 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
         total_share += share[a];
       }
       rate /= V0;  // dJ^(j)/dt
-      rho_j /= total_share;
-      h_j /= total_share;
-      cs_j /= total_share;
+      const double per_share = 1.0 / total_share;
+      rho_j *= per_share;
+      h_j *= per_share;
+      cs_j *= per_share;
       // Shock viscosity: linear in the rate, and quadratic in compression (von Neumann-Richtmyer).
       const double l = 2 * h_j;
       const double p_v = -rho_j * l *
@@ -715,14 +736,19 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
                          rate;
       pi = pi / V0 + p_v;
       for (int c = 0; c < 5; ++c) f.centre_force[nodes_j[c]] += pi * sv.gradient[j][c];
-      const double dissipation = -p_v * rate * V0;  // >= 0
+      const double dissipation_per_share = -p_v * rate * V0 * per_share;  // >= 0
       const double ratio = sv.V[j] / V0;
       for (int a : nodes_j) {
-        ParticleSums& sk = sums_[in.nodes[a]];
-        sk.dissipation += images[a] * dissipation * share[a] / total_share;
-        sk.lattice_ratio += images[a] * ratio;
-        sk.lattice_rate += images[a] * rate;
+        dissipation_of[a] += dissipation_per_share * share[a];
+        ratio_of[a] += ratio;
+        rate_of[a] += rate;
       }
+    }
+    for (int a = 0; a < 9; ++a) {
+      ParticleSums& sk = sums_[in.nodes[a]];
+      sk.dissipation += images[a] * dissipation_of[a];
+      sk.lattice_ratio += images[a] * ratio_of[a];
+      sk.lattice_rate += images[a] * rate_of[a];
     }
   };
   for_each_element(view, X, [&](const ElementInputs& in, const ElementForces& r) {

@@ -334,7 +334,11 @@ TEST_F(Output, TwoFramesRoundTrip) {
   EXPECT_EQ(count_of(xmf, "<Time Value=\"" + g17(t1) + "\"/>"), 1u);
   EXPECT_EQ(count_of(xmf, "Dimensions=\"" + std::to_string(n1) + "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">particles.h5:/step_00000010/connectivity<"), 1u);
   EXPECT_EQ(count_of(xmf, "Dimensions=\"" + std::to_string(n0) + " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">particles.h5:/step_00000000/position<"), 1u);
-  EXPECT_EQ(count_of(xmf, "<Attribute Name=\"velocity\" AttributeType=\"Vector\""), 2u);
+  // Units in the attribute names (what ParaView shows) and in Information elements.
+  EXPECT_EQ(count_of(xmf, "<Attribute Name=\"velocity [km/s]\" AttributeType=\"Vector\""), 2u);
+  EXPECT_EQ(count_of(xmf, "<Attribute Name=\"pressure [GPa]\" AttributeType=\"Scalar\""), 2u);
+  EXPECT_EQ(count_of(xmf, "<Information Name=\"units\" Value=\"km/s\"/>"), 2u);
+  EXPECT_EQ(count_of(xmf, "<Attribute Name=\"material\" AttributeType=\"Scalar\""), 2u);
   EXPECT_EQ(count_of(xmf, "<Attribute Name=\"plastic_strain\" AttributeType=\"Scalar\""), 1u);
   EXPECT_EQ(count_of(xmf, "<Attribute Name=\"damage\" AttributeType=\"Scalar\""), 2u);
   // 7 built-in scalars per grid, damage in both, plastic_strain in the first

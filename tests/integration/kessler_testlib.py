@@ -172,7 +172,7 @@ def plate_shock(out, a, exact, window_cells=(2, 4), column_cells=2):
     """The shocked state of a plate_impact_args run on its axis: the target particles within
     column_cells of the axis (reference positions), between window_cells[0] cells below the
     impact face and window_cells[1] cells behind the front at the last frame. Returns a dict:
-    Us (from the front's Lagrangian positions in the last two frames), up, compression (mean
+    Us (from the front's Lagrangian positions over the second half of the run), up, compression (mean
     rho/rho0), P (mean particle pressure), scatter (rms/mean of P), sigma_eq (mean equivalent
     stress), window (particles), damaged (target and flyer particles with damage > 0 in the
     column's compressed part, from the impact face to the front, within 8 cells of the axis)."""
@@ -182,7 +182,7 @@ def plate_shock(out, a, exact, window_cells=(2, 4), column_cells=2):
     column = (np.abs(x0[:, 0]) < column_cells * a + 1e-9) & (np.abs(x0[:, 1]) < column_cells * a + 1e-9)
     near = (np.abs(x0[:, 0]) < 8 * a + 1e-9) & (np.abs(x0[:, 1]) < 8 * a + 1e-9)
     # The front's Lagrangian position: where the column's layer-mean velocity crosses up/2,
-    # interpolated between layers; Us by a least-squares line through the last three frames.
+    # interpolated between layers; Us by a least-squares line through its positions (below).
     target0 = (f0["body"] == 1) & column
     layers = np.unique(np.round(z0[target0], 6))
 
@@ -207,7 +207,12 @@ def plate_shock(out, a, exact, window_cells=(2, 4), column_cells=2):
             times.append(fr["time_us"])
             zs.append(z)
         f = fr
-    slope = np.polyfit(times[-3:], zs[-3:], 1)[0]
+    # Us from the second half of the run: the front's half-amplitude point rings by a fraction of a
+    # layer from frame to frame, which a fit through the last three frames alone turned into a few %.
+    late = [i for i, t in enumerate(times) if t >= 0.5 * times[-1]]
+    if len(late) < 3:
+        late = list(range(max(0, len(times) - 3), len(times)))
+    slope = np.polyfit([times[i] for i in late], [zs[i] for i in late], 1)[0]
     z2, t2 = zs[-1], times[-1]
     rho0 = f0["density"]
     inside = (f["body"] == 1) & column & (z0 < -window_cells[0] * a) & (z0 > z2 + window_cells[1] * a)
@@ -221,6 +226,38 @@ def plate_shock(out, a, exact, window_cells=(2, 4), column_cells=2):
             "compression": (f["density"][inside] / rho0[inside]).mean(), "P": P.mean(), "scatter": P.std() / P.mean(),
             "sigma_eq": f["equivalent_stress"][inside].mean(), "window": int(inside.sum()),
             "damaged": int((f["damage"][compressed] > 0).sum()), "time_us": t2}
+
+
+def strong_shock_run(k, name, flyer, target, V, a, wide, depth_cells, **kw):
+    """A plate impact (plate_impact_args, 16 frames) measured by plate_shock, with sigma = rho0 Us up
+    and the run's summary. Returns (measures, exact impedance match)."""
+    args, exact = plate_impact_args(flyer, target, V, a, wide, depth_cells=depth_cells, frames=16, **kw)
+    out, _ = k.run(name, args, timeout=1800)
+    m = plate_shock(out, a, exact)
+    m["sigma"] = HUGONIOT[target][0] * m["Us"] * m["up"]
+    m["summary"] = summary(out)
+    return m, exact
+
+
+def strong_shock_checks(c, label, m, exact, with_Us):
+    """The shocked state against the impedance match (test_strong_shock.py): up and density (and,
+    with_Us, Us and sigma_zz) within 2 %; P within 2 % of sigma_zz - 2/3 sigma_eq; scatter < 10 %;
+    no element failed in the compressed column; energy error < 1e-3."""
+    rel = lambda x, y: x / y - 1
+    quantities = [("particle velocity", m["up"], exact["up"]), ("density", m["compression"], exact["compression"])]
+    if with_Us:
+        quantities += [("shock speed", m["Us"], exact["Us"]), ("axial stress rho0 Us up", m["sigma"], exact["sigma"])]
+    for what, x, y in quantities:
+        c.check(f"{label}: {what} within 2 % of the impedance match", abs(rel(x, y)) <= 0.02,
+                f"{x:.4f} vs {y:.4f} ({100 * rel(x, y):+.2f} %)")
+    expected = exact["sigma"] - 2.0 / 3.0 * m["sigma_eq"]
+    c.check(f"{label}: pressure within 2 % of sigma_zz - 2/3 sigma_eq", abs(rel(m["P"], expected)) <= 0.02,
+            f"{m['P']:.3f} vs {expected:.3f} GPa ({100 * rel(m['P'], expected):+.2f} %), sigma_eq {m['sigma_eq']:.3f} GPa, "
+            f"{m['window']} particles")
+    c.check(f"{label}: pressure scatter behind the front below 10 %", m["scatter"] < 0.10, f"{100 * m['scatter']:.1f} %")
+    c.check(f"{label}: no element failed in the compressed column", m["damaged"] == 0, f"{m['damaged']} damaged particles")
+    s = m["summary"]
+    c.check(f"{label}: energy error below 1e-3", s["max_energy_error_relative"] < 1e-3, f"{s['max_energy_error_relative']:.2e}")
 
 
 def standing_wave_speed(out, L):

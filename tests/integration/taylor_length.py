@@ -1,6 +1,6 @@
 """Taylor anvil length (runs/taylor_cu.opts, validation.md §3): the final length of the copper
 rod within 5 % of Wilkins & Guinan's at one impact speed: the runs file as it is (10 cells
-across the rod, quarter model), to 80 µs, 10–12 min. The copper is the runs file's
+across the rod, quarter model), to 80 µs, about two minutes. The copper is the runs file's
 (Steinberg–Guinan with εᵢ = 0.1, docs/validation.md, "Known deviations"); with the table's εᵢ = 0 the rod
 ends 7.7 % short at 153 m/s, which fails the 153 m/s test. At 8 cells across the lengths are
 0.745 and 0.654 L0 (5 cells: 0.709 and 0.681), too close to the bound at 153 m/s to test there.

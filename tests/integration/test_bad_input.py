@@ -14,11 +14,23 @@ c = kt.Checks("bad_input")
 default = k.opts("default")
 collision = k.opts("collision")
 
+# Options files with a line that is not an option, and one that includes a missing file.
+os.makedirs(k.workdir, exist_ok=True)
+syntax_file = os.path.join(k.workdir, "syntax_error.opts")
+with open(syntax_file, "w") as f:
+    f.write("-scene_bodies a  # a comment\nshape box\n")
+nesting_file = os.path.join(k.workdir, "nesting.opts")
+with open(nesting_file, "w") as f:
+    f.write("# includes a file that is not there\n-options_file " + os.path.join(k.workdir, "nosuch_nested.opts") + "\n")
+
 # (name, command line, words the message must contain: the option or file, and what is wrong)
 cases = [
     ("missing_options_file", ["-options_file", os.path.join(k.runs, "nosuch.opts")],
      ["nosuch.opts", "cannot open"]),
     ("options_file_without_name", ["-options_file"], ["-options_file", "without a file name"]),
+    ("options_file_syntax_error", ["-options_file", syntax_file], ["syntax_error.opts line 2", "'shape' is not an option"]),
+    ("options_file_nested_missing", ["-options_file", nesting_file], ["nosuch_nested.opts", "cannot open", "nesting.opts line 2"]),
+    ("temperature_zero", collision + ["-left_temperature", "0"], ["-left_temperature", "must be > 0"]),
     ("ts_type_foo", collision + ["-ts_type", "foo"], ["-ts_type", "unknown value 'foo'", "euler, rk, ssp"]),
     ("ts_type_implicit", collision + ["-ts_type", "beuler"], ["-ts_type", "unknown value 'beuler'"]),
     ("ts_rk_type_foo", collision + ["-ts_rk_type", "foo"], ["-ts_rk_type", "unknown value 'foo'", "2a"]),
@@ -132,6 +144,22 @@ if os.path.isfile(os.path.join(out, "summary.json")):
     s = kt.summary(out)
     c.check("good run: summary says t = 0.002 us", abs(s["time_us"] - 0.002) < 1e-9, s["time_us"])
 
+
+# Options that do nothing are said on stderr (and the run goes on).
+out, rc, stdout, stderr = run("idle_options", collision + ["-ts_max_time", "0.002", "-left_diameter", "0.1",
+                                                           "-kessler_symmetry_origin", "0,0,0", "-material_al6061t6_b", "1.5"])
+warnings = [l for l in stderr.splitlines() if l.startswith("kessler: warning: ")]
+for words in (["-left_diameter", "does nothing for a box", "-left_size"], ["-kessler_symmetry_origin", "without -kessler_symmetry"],
+              ["-material_al6061t6_b", "does nothing"]):
+    c.check(f"an option that does nothing is warned about: {words[0]}", rc == 0 and any(all(w in l for w in words) for l in warnings),
+            (rc, warnings))
+c.check("a run without idle options warns of nothing", "warning" not in text, "")
+
+# The XDMF names the units of its attributes (ParaView shows the names).
+xmf = open(os.path.join(out, "particles.xmf")).read() if rc == 0 else ""
+c.check("XDMF: velocity [km/s], pressure [GPa], density [g/cm^3] with units information",
+        all(f'Name="{n}"' in xmf for n in ("velocity [km/s]", "pressure [GPa]", "density [g/cm^3]"))
+        and '<Information Name="units" Value="km/s"/>' in xmf, "")
 
 # -kessler_max_steps ends the run even when a checkpoint falls on the same step.
 out, rc, stdout, stderr = run("max_steps_with_checkpoints", collision + ["-kessler_max_steps", "25",

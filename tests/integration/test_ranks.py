@@ -118,6 +118,17 @@ for n in (2, 3):
     c.check(f"shuffled on {n} ranks: no particle lost", np.all(h["particles"] == particles), f"{h['particles'][-1]:g}")
     agree(f"shuffled on {n} ranks", one_c, out, collision_size)
 
+# More ranks than occupied cells (two blocks of 8 cubes, 2 background cells, on 3 ranks): the idle
+# rank takes part in every collective and the run ends as on one rank (it once hung).
+few = k.opts("collision") + ["-left_spacing", "0.06", "-right_spacing", "0.06", "-left_size", "0.12,0.12,0.12",
+                             "-right_size", "0.12,0.12,0.12", "-left_center", "-0.1,0,0", "-right_center", "0.1,0,0",
+                             "-ts_max_time", "0.05"]
+few_1, _ = k.run("few_cells_1", few, timeout=120)
+few_3, log = k.run("few_cells_3", few, mpi=3, timeout=120)
+c.check("3 ranks on 2 occupied cells: the run ends with exit 0 and leaves a rank idle", "2 cells" in log and "3 ranks" in log,
+        [l for l in log.splitlines() if "balance at" in l][:1])
+agree("3 ranks on 2 cells", few_1, few_3, 0.36)
+
 # Restart on the same and on other numbers of ranks.
 base = k.opts("oblique_small") + ["-kessler_symmetry", "y", "-ts_max_time", "0.3", "-kessler_output_interval", "0.1",
                                   "-kessler_checkpoint_interval", "0.07"]

@@ -9,8 +9,12 @@ in grace after 0.2 us).
 - A run killed with SIGKILL restarts from the directory's latest complete checkpoint, ignoring
   (with a message) a torn one, and ends as the uninterrupted run.
 - Bad restart input (no such file, a truncated file, an HDF5 file that is not a checkpoint,
-  a checkpoint of another scene) stops with exit code 2 and a message naming the problem, and
-  leaves the output directory as it was.
+  a checkpoint of another scene, the same bodies with another spacing, velocity, strength,
+  material parameter or model option, a checkpoint whose failure criteria differ from this
+  kessler's) stops with exit code 2 and a message naming the problem, and leaves the output
+  directory as it was.
+- A fresh run into a directory that holds another run's checkpoints refuses (exit 2, naming
+  them) and leaves them; with -kessler_replace_checkpoints it runs and they are gone.
 These run the bonded model (-kessler_element_volume bonded), whose erosion leaves pairs in grace
 by 0.2 us; the default lattice volume is checked too: stopped at 0.32 us and restarted, it ends
 bit for bit as its uninterrupted run."""
@@ -111,10 +115,51 @@ cases = [
     ("foreign HDF5 file", base + ["-kessler_restart", os.path.join(whole, "particles.h5")], "not a kessler checkpoint"),
     ("another scene", k.opts("default") + ["-kessler_element_volume", "bonded", "-kessler_restart", os.path.join(whole, kept[-1])], "bodies"),
 ]
+# A checkpoint with another set of failure criteria (one column fewer, as an older kessler with
+# fewer criteria would write): refused, never read out of bounds.
+fewer = os.path.join(k.workdir, "fewer_criteria.h5")
+shutil.copy(os.path.join(whole, kept[-1]), fewer)
+import h5py  # noqa: E402
+with h5py.File(fewer, "r+") as f:
+    failed = np.array(f["failed"])
+    del f["failed"]
+    f["failed"] = failed[:, :-1]
+    names = f.attrs["failure_modes"]
+    names = names.decode() if isinstance(names, bytes) else str(names)
+    f.attrs["failure_modes"] = np.bytes_(",".join(names.split(",")[:-1]))  # fixed-length, as kessler writes
+latest_ckpt = os.path.join(whole, kept[-1])
+cases += [
+    ("another spacing", base + ["-ball_spacing", "0.031", "-kessler_restart", latest_ckpt], "-ball_spacing 0.031 (checkpoint: 0.03)"),
+    ("another velocity", base + ["-ball_velocity", "2,0,-2", "-kessler_restart", latest_ckpt], "-ball_velocity"),
+    ("strength off", base + ["-plate_strength", "false", "-kessler_restart", latest_ckpt], "-plate_strength false (checkpoint: true)"),
+    ("another material parameter", base + ["-material_al6061t6_Y0", "0.3", "-kessler_restart", latest_ckpt], "-material_al6061t6_Y0"),
+    ("another model option", scene + ["-kessler_restart", latest_ckpt], "-kessler_element_volume lattice (checkpoint: bonded)"),
+    ("fewer failure criteria", base + ["-kessler_restart", fewer], "failure criteria"),
+    ("restart without a value", base + ["-kessler_restart"], "without a value"),
+]
 for name, args, words in cases:
     _, log = k.run("victim", args, expect=2, fresh=False)
     after = {f: open(os.path.join(victim, f), "rb").read() for f in os.listdir(victim)}
     c.check(f"bad restart ({name}): exit 2 and a message saying '{words}'", "error" in log and words in log,
             log.strip().splitlines()[-1] if log.strip() else "")
     c.check(f"bad restart ({name}): the output directory is unchanged", after == before, "")
+
+# Run control may change on a restart: a later end time and another output interval.
+_, log = k.run("victim", base + ["-ts_max_time", "0.42", "-kessler_output_interval", "0.05", "-kessler_restart", latest_ckpt],
+               fresh=False)
+c.check("a restart may change the end time and the output interval", "restart from" in log, log.strip().splitlines()[-1:])
+
+# A fresh run into a directory with another run's checkpoints: refused, the checkpoints kept.
+holder = os.path.join(k.workdir, "holder")
+shutil.rmtree(holder, ignore_errors=True)
+shutil.copytree(whole, holder)
+held = sorted(glob.glob(os.path.join(holder, "checkpoint_*.h5")))
+_, log = k.run("holder", base + ["-ts_max_time", "0.01"], expect=2, fresh=False)
+c.check("fresh run into a directory with checkpoints: exit 2 naming them", os.path.basename(held[0]) in log,
+        log.strip().splitlines()[-1:])
+c.check("fresh run into a directory with checkpoints: they are kept",
+        sorted(glob.glob(os.path.join(holder, "checkpoint_*.h5"))) == held, "")
+_, log = k.run("holder", base + ["-ts_max_time", "0.01", "-kessler_replace_checkpoints"], expect=0, fresh=False)
+c.check("-kessler_replace_checkpoints: the run goes and the old checkpoints are gone",
+        not glob.glob(os.path.join(holder, "checkpoint_*.h5")), sorted(os.listdir(holder)))
 c.done()

@@ -130,6 +130,19 @@ TEST(LatticeVolume, CentreTieIsZeroForLinearFieldsAndItsForceIsItsGradient) {
 // The tie's plastic offset: it rests where F xi_p puts the body centre off the corners' mean, for
 // any linear field and any rotation; its force is the gradient of its energy with the offset; and
 // its radial return leaves the stretch's direction and sets its length to the yield length.
+// The tie yields at a Y/(3 mu) up to the friction's onset pressure, and beyond it its yield stretch
+// grows by a f/(3 mu) per unit of pressure (a shock holds the body centre); tension adds nothing.
+TEST(LatticeVolume, CentreTieYieldsAtTheYieldStressPlusAFrictionOnThePressureBeyondTheOnset) {
+  const double a = 0.04, Y = 0.003, f = 0.3, onset = 0.076, mu = 0.276;
+  EXPECT_DOUBLE_EQ(centre_tie_yield_length(a, Y, 0.0, f, onset, mu), a * Y / (3 * mu));
+  EXPECT_DOUBLE_EQ(centre_tie_yield_length(a, Y, -0.05, f, onset, mu), a * Y / (3 * mu));
+  EXPECT_DOUBLE_EQ(centre_tie_yield_length(a, Y, onset, f, onset, mu), a * Y / (3 * mu));
+  const double P = 1.17;  // 117 GPa, the 8 km/s shock
+  EXPECT_NEAR(centre_tie_yield_length(a, Y, P, f, onset, mu), a * (Y + f * (P - onset)) / (3 * mu), 1e-15);
+  EXPECT_GT(centre_tie_yield_length(a, 0.0, P, f, onset, mu), 0.3 * a);  // a melt (Y = 0) keeps a tie
+  EXPECT_DOUBLE_EQ(centre_tie_yield_length(a, Y, P, 0.0, onset, mu), a * Y / (3 * mu));
+}
+
 TEST(LatticeVolume, CentreTieOffsetRestsInTheDeformedFrameAndReturnsRadially) {
   const double tie = 3.0;
   LinearFieldElement el = linear_field_element(0.05);
