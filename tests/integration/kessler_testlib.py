@@ -17,16 +17,18 @@ class Kessler:
         self.workdir = os.path.join(workdir, f"pid{os.getpid()}")
         os.makedirs(self.workdir, exist_ok=True)
 
-    def run(self, name, args, expect=0, mpi=1, timeout=900, fresh=True):
+    def run(self, name, args, expect=0, mpi=1, timeout=900, fresh=True, cwd=None):
         """Run kessler with args (a list) into workdir/name; return (output dir, stdout+stderr).
-        fresh: start from an empty output folder (False: keep what is there, e.g. to restart)."""
+        fresh: start from an empty output folder (False: keep what is there, e.g. to restart);
+        cwd: the folder to run in (options files name nested files relative to it)."""
         out = os.path.join(self.workdir, name)
         if fresh and os.path.exists(out):
             shutil.rmtree(out)
         cmd = [self.exe] + list(args) + ["-kessler_output_dir", out, "-kessler_progress_interval", "0"]
         if mpi > 1:
             cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-n", str(mpi)] + cmd
-        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout)
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout,
+                           cwd=cwd)
         if expect is not None and p.returncode != expect:
             sys.stdout.write(p.stdout)
             raise AssertionError(f"{name}: exit code {p.returncode}, expected {expect}: {' '.join(cmd)}")
@@ -92,14 +94,19 @@ class Checks:
         print(f"{self.name}: all checks passed")
 
 
-def parse_args():
+def parse_args(extra=None):
+    """The common --kessler/--runs/--workdir arguments; extra(ap) may add a test's own."""
     import argparse
     ap = argparse.ArgumentParser()
     ap.add_argument("--kessler", required=True)
     ap.add_argument("--runs", required=True)
     ap.add_argument("--workdir", required=True)
+    if extra:
+        extra(ap)
     a = ap.parse_args()
-    return Kessler(a.kessler, a.runs, a.workdir)
+    k = Kessler(a.kessler, a.runs, a.workdir)
+    k.args = a
+    return k
 
 
 def planar_shock(out):
