@@ -28,6 +28,13 @@ struct PairCoefficients {
   // step at delta = 0 round-off switched the damping on and off (two frames of one collision
   // differed by 3e-8 instead of 1e-11).
   double contact_damping_onset = 1e-3;
+  // zeta_t, damping of a pressed contact's tangential relative velocity (fraction of the same
+  // critical damping), capped at contact_friction times the pair's normal penalty force (a
+  // Coulomb limit, so fast sliding feels friction, not a viscosity that grows with the speed).
+  // Two lattices that meet corner on corner are laterally unstable under pressure (a central
+  // force on a stacked pair pushes an offset further); the damper keeps that mode from growing.
+  double contact_tangential_damping = 0;
+  double contact_friction = 0;
 };
 
 // Contact modulus a = K(F) A0^2 / V0 of one particle and its derivative in F.
@@ -154,6 +161,17 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
     const double nu = onset * 2.0 * coef.contact_damping * std::sqrt(k.k * a.mass * b.mass / (a.mass + b.mass));
     out.force_i -= (nu * w) * e;
     out.dissipation += nu * w * w;
+    out.viscosity += nu;
+  }
+  if (contact && delta > 0 && coef.contact_tangential_damping > 0) {
+    const Eigen::Vector3d slip = (vi - vj) - w * e;  // tangential relative velocity
+    const double slip2 = slip.squaredNorm();
+    const double onset = std::min(1.0, delta / (coef.contact_damping_onset * contact_reach));
+    double nu = onset * 2.0 * coef.contact_tangential_damping * std::sqrt(k.k * a.mass * b.mass / (a.mass + b.mass));
+    const double limit = coef.contact_friction * k.k * delta;  // Coulomb cap on |nu slip|
+    if (nu * nu * slip2 > limit * limit) nu = limit / std::sqrt(slip2);
+    out.force_i -= nu * slip;
+    out.dissipation += nu * slip2;
     out.viscosity += nu;
   }
   if (r <= reach) {

@@ -256,5 +256,51 @@ TEST(PairInteraction, ContactDampingDissipatesAndStabilizesRK2AtItsStep) {
   EXPECT_LT(contact_oscillation_energy_ratio(0.0, 0.0, 0.3, 2000), 1.0);
 }
 
+
+// Tangential contact damping (method.md §6): it opposes the tangential relative velocity at
+// 2 zeta_t sqrt(k m_i m_j / (m_i + m_j)), never more than the Coulomb cap mu k delta; it leaves
+// the normal motion alone, dissipates exactly the work of its force, and acts only in contact.
+TEST(PairInteraction, TangentialContactDampingOpposesSlipUpToTheFrictionCap) {
+  PairCoefficients coef;
+  coef.contact_xi = touching_contact_factor();
+  coef.contact_tangential_damping = 1.0;
+  coef.contact_friction = 0.1;
+  PairCoefficients off = coef;
+  off.contact_tangential_damping = 0;
+  auto [a, b] = pressed_pair(0.02);
+  PairSide sa = side_of(a, coef), sb = side_of(b, coef);
+  sa.mass = 3e-5, sb.mass = 7e-5;
+  const Eigen::Vector3d e = (a.c - b.c).normalized();
+  const Eigen::Vector3d t = e.unitOrthogonal();
+  const double k = pair_stiffness(sa.modulus.a, sb.modulus.a, coef).k;
+  const double delta = touching_contact_factor() * (a.F * a.h0 + b.F * b.h0) - (a.c - b.c).norm();
+  const double nu = 2 * std::sqrt(k * 3e-5 * 7e-5 / 1e-4);
+  auto damping = [&](const Eigen::Vector3d& va, const Eigen::Vector3d& ca, PairResult& on) {
+    PairResult undamped;
+    pair_interaction(ca, b.c, va, b.v, sa, sb, coef, on);
+    pair_interaction(ca, b.c, va, b.v, sa, sb, off, undamped);
+    on.dissipation -= undamped.dissipation;
+    return Eigen::Vector3d(on.force_i - undamped.force_i);
+  };
+  // Slow slip: viscous, opposing the slip, dissipating its work.
+  const double slow = 1e-3 * 0.1 * k * delta / nu;  // well under the cap
+  PairResult r;
+  Eigen::Vector3d f = damping(b.v + slow * t + 0.3 * e, a.c, r);
+  EXPECT_NEAR(f.dot(t), -nu * slow, 1e-9 * nu * slow);
+  EXPECT_NEAR(f.dot(e), 0, 1e-12 * r.force_i.norm());  // the normal velocity 0.3 e is not its business
+  EXPECT_NEAR(r.dissipation, nu * slow * slow, 1e-9 * nu * slow * slow);
+  // Fast slip: the force is the Coulomb cap, still opposing the slip, still all dissipated.
+  const double fast = 100 * 0.1 * k * delta / nu;
+  f = damping(b.v + fast * t, a.c, r);
+  EXPECT_NEAR(f.norm(), 0.1 * k * delta, 1e-9 * k * delta);
+  EXPECT_NEAR(f.normalized().dot(t), -1, 1e-12);
+  EXPECT_NEAR(r.dissipation, -f.dot(fast * t), 1e-9 * r.dissipation);
+  // Normal motion alone, or a pair apart, feels none of it.
+  f = damping(b.v + 0.3 * e, a.c, r);
+  EXPECT_LT(f.norm(), 1e-12 * r.force_i.norm());
+  const Eigen::Vector3d apart = b.c + 1.01 * touching_contact_factor() * (a.F * a.h0 + b.F * b.h0) * e;
+  EXPECT_EQ(damping(b.v + slow * t, apart, r).norm(), 0.0);
+}
+
 }  // namespace
 }  // namespace kessler
