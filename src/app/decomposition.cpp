@@ -267,35 +267,31 @@ PetscErrorCode CheckHalo(AppCtx* ctx, double dt, double element_extent, bool* du
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
+namespace {
+
+// The step and time of the state being decomposed: before the time stepper exists, the start or
+// the checkpoint a restart continues.
+PetscErrorCode CurrentStepAndTime(AppCtx* ctx, PetscInt* step, PetscReal* t) {
+  PetscFunctionBeginUser;
+  *step = ctx->restart ? static_cast<PetscInt>(ctx->restart->number("step")) : 0;
+  *t = ctx->restart ? ctx->restart->number("time_us") : 0;
+  if (ctx->ts) PetscCall(TSGetStepNumber(ctx->ts, step));
+  if (ctx->ts) PetscCall(TSGetTime(ctx->ts, t));
+  PetscFunctionReturn(0);
+}
+
+// What the neighbour list was built from, per owned particle, into the swarm field "list_ref"
+// (3 positions and the radius), so that it travels with the particle and the list is rebuilt
+// alike after the migration. *had_list: a list existed (the same on every rank).
+PetscErrorCode SaveListReference(AppCtx* ctx, PetscInt n, int* had_list) {
   PetscFunctionBeginUser;
   Halo& h = ctx->halo;
-  PetscCallMPI(MPI_Comm_rank(ctx->comm, &h.rank));
-  PetscCallMPI(MPI_Comm_size(ctx->comm, &h.size));
-  if (h.size == 1) PetscFunctionReturn(0);
-  if (ctx->log_events.registered) PetscCall(PetscLogEventBegin(ctx->log_events.migration, 0, 0, 0, 0));
-  if (!h.collective) {
-    h.collective = std::make_unique<MpiCollective>(ctx->comm);
-    ctx->model->set_collective(h.collective.get());
-  }
-  constexpr int B = state::block;
-  // Before the time stepper exists: the start, or the checkpoint a restart continues.
-  PetscInt step = ctx->restart ? static_cast<PetscInt>(ctx->restart->number("step")) : 0;
-  PetscReal t = ctx->restart ? ctx->restart->number("time_us") : 0;
-  if (ctx->ts) PetscCall(TSGetStepNumber(ctx->ts, &step));
-  if (ctx->ts) PetscCall(TSGetTime(ctx->ts, &t));
-
-  // 1. What the neighbour list was built from, per owned particle, to rebuild it alike after.
-  PetscCall(HoldConstantFields(ctx));
-  PetscInt n;
-  PetscCall(DMSwarmGetLocalSize(ctx->swarm, &n));
-  int had_list = 0;
   if (!h.active && ctx->restart) {
     // A restart: the checkpoint's rows are rank 0's particles.
     const std::vector<double>& xyz = ctx->restart->array("list_positions").reals;
     const std::vector<double>& rad = ctx->restart->array("list_radii").reals;
-    had_list = !xyz.empty();
-    if (had_list && n > 0) {
+    *had_list = !xyz.empty();
+    if (*had_list && n > 0) {
       PetscCheck(xyz.size() == 3 * static_cast<std::size_t>(n) && rad.size() == static_cast<std::size_t>(n), PETSC_COMM_SELF,
                  PETSC_ERR_FILE_UNEXPECTED, "the checkpoint's neighbour-list reference does not match its particles");
       PetscReal* ref;
@@ -306,162 +302,193 @@ PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
       }
       PetscCall(DMSwarmRestoreField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
     }
-  } else {
-    std::vector<double> xyz, rad;
-    ctx->model->list_reference(&xyz, &rad);
-    had_list = h.active && !xyz.empty() ? 1 : 0;
-    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &had_list, 1, MPI_INT, MPI_MAX, ctx->comm));
-    if (had_list) {
-      PetscReal* ref;
-      PetscCall(DMSwarmGetField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
-      for (PetscInt i = 0; i < n && !xyz.empty(); ++i) {
-        const std::size_t row = static_cast<std::size_t>(h.row_of_owned[i]);
-        for (int d = 0; d < 3; ++d) ref[4 * i + d] = xyz[3 * row + d];
-        ref[4 * i + 3] = rad[row];
-      }
-      PetscCall(DMSwarmRestoreField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
-    }
+    PetscFunctionReturn(0);
   }
+  std::vector<double> xyz, rad;
+  ctx->model->list_reference(&xyz, &rad);
+  *had_list = h.active && !xyz.empty() ? 1 : 0;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, had_list, 1, MPI_INT, MPI_MAX, ctx->comm));
+  if (*had_list) {
+    PetscReal* ref;
+    PetscCall(DMSwarmGetField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
+    for (PetscInt i = 0; i < n && !xyz.empty(); ++i) {
+      const std::size_t row = static_cast<std::size_t>(h.row_of_owned[i]);
+      for (int d = 0; d < 3; ++d) ref[4 * i + d] = xyz[3 * row + d];
+      ref[4 * i + 3] = rad[row];
+    }
+    PetscCall(DMSwarmRestoreField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
+  }
+  PetscFunctionReturn(0);
+}
 
-  // 2. The depth the halo needs now (from the rows as they are: at start, the owned particles).
+// The depth the halo needs now (from the rows as they are: at start, the owned particles), with
+// a margin: the halo lasts until the particles have drifted by another R / 2.
+PetscErrorCode RequiredHaloDepth(AppCtx* ctx, double* depth) {
+  PetscFunctionBeginUser;
   Ranges r;
-  {
-    const PetscScalar* u;
-    PetscCall(VecGetArrayRead(ctx->X, &u));
-    if (h.active) {
-      const ParticleView* v;
-      double* x;
-      PetscCall(ModelState(ctx, u, &v, &x));
-      r = local_ranges(*ctx->model, *v, x, true);
-    } else {
-      r = local_ranges(*ctx->model, ctx->view, u, false);
-    }
-    PetscCall(VecRestoreArrayRead(ctx->X, &u));
-  }
-  r = global_ranges(ctx->comm, r);
-  // Margin: the halo lasts until the particles have drifted by another R / 2.
-  const double depth = r.depth() + 2 * r.reach + r.skin;
-
-  // 3. Cells: occupied cells and their work, over all ranks.
-  const bool regrid = h.cell_size <= 0 || depth > h.cell_size;
-  {
-    const PetscScalar* u;
-    PetscCall(VecGetArrayRead(ctx->X, &u));
-    if (regrid) {
-      double lo[3] = {1e300, 1e300, 1e300};
-      for (PetscInt i = 0; i < n; ++i)
-        for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], u[i * B + state::c + d]);
-      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, lo, 3, MPI_DOUBLE, MPI_MIN, ctx->comm));
-      for (int d = 0; d < 3; ++d) h.origin[d] = lo[d];
-      h.cell_size = 1.25 * depth;  // room to grow before the next regrid
-      h.cell_owner.clear();
-    }
-    std::map<long long, double> work;
-    std::vector<long long> key_of(static_cast<std::size_t>(n));
-    for (PetscInt i = 0; i < n; ++i) {
-      key_of[i] = cell_key(h, u + i * B + state::c);
-      work[key_of[i]] += particle_weight(ctx->view, static_cast<std::size_t>(i));
-    }
-    PetscCall(VecRestoreArrayRead(ctx->X, &u));
-    // Gather (cell, work, rank) from every rank.
-    std::vector<long long> mine_keys;
-    std::vector<double> mine_work;
-    for (const auto& [k, w] : work) mine_keys.push_back(k), mine_work.push_back(w);
-    int count = static_cast<int>(mine_keys.size());
-    std::vector<int> counts(h.size), displs(h.size, 0);
-    PetscCallMPI(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, ctx->comm));
-    for (int q = 1; q < h.size; ++q) displs[q] = displs[q - 1] + counts[q - 1];
-    const int total = displs[h.size - 1] + counts[h.size - 1];
-    std::vector<long long> all_keys(static_cast<std::size_t>(total));
-    std::vector<double> all_work(static_cast<std::size_t>(total));
-    PetscCallMPI(MPI_Allgatherv(mine_keys.data(), count, MPI_LONG_LONG, all_keys.data(), counts.data(), displs.data(),
-                                MPI_LONG_LONG, ctx->comm));
-    PetscCallMPI(MPI_Allgatherv(mine_work.data(), count, MPI_DOUBLE, all_work.data(), counts.data(), displs.data(),
-                                MPI_DOUBLE, ctx->comm));
-    // Cells without an owner go to the rank that holds most of their work (lowest on a tie).
-    std::map<long long, std::pair<double, int>> best;
-    std::map<long long, double> cell_work;
-    for (int q = 0; q < h.size; ++q)
-      for (int k = displs[q]; k < displs[q] + counts[q]; ++k) {
-        cell_work[all_keys[k]] += all_work[k];
-        auto it = best.find(all_keys[k]);
-        if (it == best.end() || all_work[k] > it->second.first) best[all_keys[k]] = {all_work[k], q};
-      }
-    std::vector<long long> keys;
-    std::vector<double> weights;
-    for (const auto& [k, w] : cell_work) {
-      keys.push_back(k);
-      weights.push_back(w);
-      if (!h.cell_owner.count(k)) h.cell_owner[k] = best[k].second;
-    }
-    // Forget cells nobody occupies.
-    for (auto it = h.cell_owner.begin(); it != h.cell_owner.end();)
-      it = cell_work.count(it->first) ? std::next(it) : h.cell_owner.erase(it);
-    auto imbalance = [&]() {
-      std::vector<double> load(h.size, 0.0);
-      for (std::size_t c = 0; c < keys.size(); ++c) load[h.cell_owner[keys[c]]] += weights[c];
-      const double mean = std::accumulate(load.begin(), load.end(), 0.0) / h.size;
-      return mean > 0 ? *std::max_element(load.begin(), load.end()) / mean - 1 : 0.0;
-    };
-    const double before = imbalance();
-    const long interval = ctx->config.balance_interval;
-    const bool periodic = interval > 0 && step - h.balanced_step >= interval;
-    if (regrid || force_balance || periodic || before > ctx->config.balance_tolerance) {
-      if (ctx->log_events.registered) PetscCall(PetscLogEventBegin(ctx->log_events.partition, 0, 0, 0, 0));
-      std::vector<int> owner;
-      long cut = 0;
-      PetscCall(PartitionCells(ctx, keys, weights, &owner, &cut));
-      for (std::size_t c = 0; c < keys.size(); ++c) h.cell_owner[keys[c]] = owner[c];
-      h.balanced_step = step;
-      h.balances++;
-      const double after = imbalance();
-      if (ctx->log_events.registered) PetscCall(PetscLogEventEnd(ctx->log_events.partition, 0, 0, 0, 0));
-      PetscCall(PetscPrintf(ctx->comm,
-                            "kessler: balance at t = %g us (step %ld): %zu cells of %.4g cm on %d ranks, imbalance %.1f %% -> %.1f %%, edge cut %ld\n",
-                            (double)t, (long)step, keys.size(), h.cell_size, h.size, 100 * before, 100 * after, cut));
-    }
-    // 4. Migrate every particle to its cell's owner.
-    PetscCall(ReleaseConstantFields(ctx));
-    auto migrate = [&]() -> PetscErrorCode {
-      PetscFunctionBeginUser;
-      PetscInt* dest;
-      PetscCall(DMSwarmGetField(ctx->swarm, DMSwarmField_rank, nullptr, nullptr, (void**)&dest));
-      double moving = 0;
-      for (PetscInt i = 0; i < n; ++i) {
-        dest[i] = h.cell_owner[key_of[i]];
-        moving += dest[i] != h.rank;
-      }
-      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &moving, 1, MPI_DOUBLE, MPI_SUM, ctx->comm));
-      if (h.active) h.migrated += moving;  // not the first distribution
-      PetscCall(DMSwarmRestoreField(ctx->swarm, DMSwarmField_rank, nullptr, nullptr, (void**)&dest));
-      PetscCall(DMSwarmMigrate(ctx->swarm, PETSC_TRUE));
-      PetscFunctionReturn(0);
-    };
-    PetscCall(ResizeSwarm(ctx, migrate));
-  }
-
-  // 5. The halo: each owned particle goes to the owners of the cells around its own.
-  PetscCall(HoldConstantFields(ctx));
-  PetscCall(DMSwarmGetLocalSize(ctx->swarm, &n));
-  h.n_owned = static_cast<std::size_t>(n);
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(ctx->X, &u));
-  std::vector<std::vector<int>> send(h.size);
-  {
-    std::vector<int> seen;
-    for (PetscInt i = 0; i < n; ++i) {
-      const long long key = cell_key(h, u + i * B + state::c);
-      seen.clear();
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            const auto it = h.cell_owner.find(neighbour_key(key, dx, dy, dz));
-            if (it == h.cell_owner.end() || it->second == h.rank) continue;
-            if (std::find(seen.begin(), seen.end(), it->second) != seen.end()) continue;
-            seen.push_back(it->second);
-            send[it->second].push_back(static_cast<int>(i));
-          }
+  if (ctx->halo.active) {
+    const ParticleView* v;
+    double* x;
+    PetscCall(ModelState(ctx, u, &v, &x));
+    r = local_ranges(*ctx->model, *v, x, true);
+  } else {
+    r = local_ranges(*ctx->model, ctx->view, u, false);
+  }
+  PetscCall(VecRestoreArrayRead(ctx->X, &u));
+  r = global_ranges(ctx->comm, r);
+  *depth = r.depth() + 2 * r.reach + r.skin;
+  PetscFunctionReturn(0);
+}
+
+// The occupied cells of all ranks: their keys (sorted) and work, and the owned particles' cells.
+struct CellCensus {
+  std::vector<long long> key_of;  // per owned particle: its cell
+  std::vector<long long> keys;    // every occupied cell, sorted
+  std::vector<double> weights;    // ... and its work
+};
+
+// A new grid (origin at the lowest particle, cells 1.25 depth: room to grow before the next
+// regrid) when there is none or the halo has outgrown its cells. *regrid: a new grid was made.
+PetscErrorCode UpdateCellGrid(AppCtx* ctx, const PetscScalar* u, PetscInt n, double depth, bool* regrid) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  *regrid = h.cell_size <= 0 || depth > h.cell_size;
+  if (!*regrid) PetscFunctionReturn(0);
+  double lo[3] = {1e300, 1e300, 1e300};
+  for (PetscInt i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], u[i * state::block + state::c + d]);
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, lo, 3, MPI_DOUBLE, MPI_MIN, ctx->comm));
+  for (int d = 0; d < 3; ++d) h.origin[d] = lo[d];
+  h.cell_size = 1.25 * depth;
+  h.cell_owner.clear();
+  PetscFunctionReturn(0);
+}
+
+// Each rank's occupied cells and their work, gathered from every rank; a cell without an owner
+// goes to the rank that holds most of its work (lowest on a tie), and cells nobody occupies are
+// forgotten.
+PetscErrorCode TakeCellCensus(AppCtx* ctx, const PetscScalar* u, PetscInt n, CellCensus* census) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  std::map<long long, double> work;
+  census->key_of.resize(static_cast<std::size_t>(n));
+  for (PetscInt i = 0; i < n; ++i) {
+    census->key_of[i] = cell_key(h, u + i * state::block + state::c);
+    work[census->key_of[i]] += particle_weight(ctx->view, static_cast<std::size_t>(i));
+  }
+  // Gather (cell, work, rank) from every rank.
+  std::vector<long long> mine_keys;
+  std::vector<double> mine_work;
+  for (const auto& [k, w] : work) mine_keys.push_back(k), mine_work.push_back(w);
+  int count = static_cast<int>(mine_keys.size());
+  std::vector<int> counts(h.size), displs(h.size, 0);
+  PetscCallMPI(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, ctx->comm));
+  for (int q = 1; q < h.size; ++q) displs[q] = displs[q - 1] + counts[q - 1];
+  const int total = displs[h.size - 1] + counts[h.size - 1];
+  std::vector<long long> all_keys(static_cast<std::size_t>(total));
+  std::vector<double> all_work(static_cast<std::size_t>(total));
+  PetscCallMPI(MPI_Allgatherv(mine_keys.data(), count, MPI_LONG_LONG, all_keys.data(), counts.data(), displs.data(),
+                              MPI_LONG_LONG, ctx->comm));
+  PetscCallMPI(MPI_Allgatherv(mine_work.data(), count, MPI_DOUBLE, all_work.data(), counts.data(), displs.data(),
+                              MPI_DOUBLE, ctx->comm));
+  std::map<long long, std::pair<double, int>> best;
+  std::map<long long, double> cell_work;
+  for (int q = 0; q < h.size; ++q)
+    for (int k = displs[q]; k < displs[q] + counts[q]; ++k) {
+      cell_work[all_keys[k]] += all_work[k];
+      auto it = best.find(all_keys[k]);
+      if (it == best.end() || all_work[k] > it->second.first) best[all_keys[k]] = {all_work[k], q};
     }
+  census->keys.clear();
+  census->weights.clear();
+  for (const auto& [k, w] : cell_work) {
+    census->keys.push_back(k);
+    census->weights.push_back(w);
+    if (!h.cell_owner.count(k)) h.cell_owner[k] = best[k].second;
+  }
+  for (auto it = h.cell_owner.begin(); it != h.cell_owner.end();)
+    it = cell_work.count(it->first) ? std::next(it) : h.cell_owner.erase(it);
+  PetscFunctionReturn(0);
+}
+
+// The largest load of a rank over the mean, minus 1, with the cells' owners as they are.
+double LoadImbalance(Halo& h, const CellCensus& census) {
+  std::vector<double> load(h.size, 0.0);
+  for (std::size_t c = 0; c < census.keys.size(); ++c) load[h.cell_owner[census.keys[c]]] += census.weights[c];
+  const double mean = std::accumulate(load.begin(), load.end(), 0.0) / h.size;
+  return mean > 0 ? *std::max_element(load.begin(), load.end()) / mean - 1 : 0.0;
+}
+
+// New owners for the cells by METIS, on a new grid, when asked, every balance_interval steps,
+// or when the load is out of balance by more than balance_tolerance.
+PetscErrorCode RebalanceCells(AppCtx* ctx, const CellCensus& census, bool regrid, bool force_balance, PetscInt step,
+                              PetscReal t) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  const double before = LoadImbalance(h, census);
+  const long interval = ctx->config.balance_interval;
+  const bool periodic = interval > 0 && step - h.balanced_step >= interval;
+  if (!(regrid || force_balance || periodic || before > ctx->config.balance_tolerance)) PetscFunctionReturn(0);
+  if (ctx->log_events.registered) PetscCall(PetscLogEventBegin(ctx->log_events.partition, 0, 0, 0, 0));
+  std::vector<int> owner;
+  long cut = 0;
+  PetscCall(PartitionCells(ctx, census.keys, census.weights, &owner, &cut));
+  for (std::size_t c = 0; c < census.keys.size(); ++c) h.cell_owner[census.keys[c]] = owner[c];
+  h.balanced_step = step;
+  h.balances++;
+  const double after = LoadImbalance(h, census);
+  if (ctx->log_events.registered) PetscCall(PetscLogEventEnd(ctx->log_events.partition, 0, 0, 0, 0));
+  PetscCall(PetscPrintf(ctx->comm,
+                        "kessler: balance at t = %g us (step %ld): %zu cells of %.4g cm on %d ranks, imbalance %.1f %% -> %.1f %%, edge cut %ld\n",
+                        (double)t, (long)step, census.keys.size(), h.cell_size, h.size, 100 * before, 100 * after, cut));
+  PetscFunctionReturn(0);
+}
+
+// Every owned particle to its cell's owner (DMSwarmMigrate); counts the particles that moved.
+PetscErrorCode MigrateToCellOwners(AppCtx* ctx, PetscInt n, const std::vector<long long>& key_of) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  PetscCall(ReleaseConstantFields(ctx));
+  auto migrate = [&]() -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    PetscInt* dest;
+    PetscCall(DMSwarmGetField(ctx->swarm, DMSwarmField_rank, nullptr, nullptr, (void**)&dest));
+    double moving = 0;
+    for (PetscInt i = 0; i < n; ++i) {
+      dest[i] = h.cell_owner[key_of[i]];
+      moving += dest[i] != h.rank;
+    }
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &moving, 1, MPI_DOUBLE, MPI_SUM, ctx->comm));
+    if (h.active) h.migrated += moving;  // not the first distribution
+    PetscCall(DMSwarmRestoreField(ctx->swarm, DMSwarmField_rank, nullptr, nullptr, (void**)&dest));
+    PetscCall(DMSwarmMigrate(ctx->swarm, PETSC_TRUE));
+    PetscFunctionReturn(0);
+  };
+  PetscCall(ResizeSwarm(ctx, migrate));
+  PetscFunctionReturn(0);
+}
+
+// The ghosts this rank receives: for each, the rank and swarm index it comes from. Each owned
+// particle goes to the owners of the cells around its own (once per rank).
+PetscErrorCode ExchangeHaloMembers(AppCtx* ctx, const PetscScalar* u, PetscInt n, std::vector<PetscSFNode>* remote) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  std::vector<std::vector<int>> send(h.size);
+  std::vector<int> seen;
+  for (PetscInt i = 0; i < n; ++i) {
+    const long long key = cell_key(h, u + i * state::block + state::c);
+    seen.clear();
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = h.cell_owner.find(neighbour_key(key, dx, dy, dz));
+          if (it == h.cell_owner.end() || it->second == h.rank) continue;
+          if (std::find(seen.begin(), seen.end(), it->second) != seen.end()) continue;
+          seen.push_back(it->second);
+          send[it->second].push_back(static_cast<int>(i));
+        }
   }
   std::vector<int> send_counts(h.size), recv_counts(h.size), sdispl(h.size, 0), rdispl(h.size, 0);
   for (int q = 0; q < h.size; ++q) send_counts[q] = static_cast<int>(send[q].size());
@@ -476,19 +503,33 @@ PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
   std::vector<int> recv_index(static_cast<std::size_t>(n_ghost));
   PetscCallMPI(MPI_Alltoallv(send_index.data(), send_counts.data(), sdispl.data(), MPI_INT, recv_index.data(),
                              recv_counts.data(), rdispl.data(), MPI_INT, ctx->comm));
-  h.n_ghost = static_cast<std::size_t>(n_ghost);
-  std::vector<PetscSFNode> remote(h.n_ghost);
+  remote->resize(static_cast<std::size_t>(n_ghost));
   for (int q = 0; q < h.size; ++q)
-    for (int k = rdispl[q]; k < rdispl[q] + recv_counts[q]; ++k) remote[k] = PetscSFNode{q, recv_index[k]};
+    for (int k = rdispl[q]; k < rdispl[q] + recv_counts[q]; ++k) (*remote)[k] = PetscSFNode{q, recv_index[k]};
+  PetscFunctionReturn(0);
+}
 
-  // Ghost constants through a first SF (ghosts in arrival order), then the rows sorted by id.
+// The ghosts' constants in arrival order, and their list references when there is a list.
+struct GhostConstants {
+  std::vector<double> mass, h0, ref;
+  std::vector<int> material, body, flags, id, corners;
+  std::vector<double> own_ref;  // the owned particles' list references (4 per particle)
+};
+
+// The ghosts' constants through a PetscSF whose leaves are the ghosts in arrival order.
+PetscErrorCode FetchGhostConstants(AppCtx* ctx, PetscInt n, const std::vector<PetscSFNode>& remote, int had_list,
+                                   GhostConstants* g) {
+  PetscFunctionBeginUser;
+  const std::size_t n_ghost = remote.size();
   PetscSF gsf;
   PetscCall(PetscSFCreate(ctx->comm, &gsf));
-  PetscCall(PetscSFSetGraph(gsf, n, n_ghost, nullptr, PETSC_COPY_VALUES, remote.data(), PETSC_COPY_VALUES));
+  PetscCall(PetscSFSetGraph(gsf, n, static_cast<PetscInt>(n_ghost), nullptr, PETSC_COPY_VALUES,
+                            const_cast<PetscSFNode*>(remote.data()), PETSC_COPY_VALUES));  // copied
   PetscCall(PetscSFSetUp(gsf));
   const ParticleView& sv = ctx->view;
-  std::vector<double> g_mass(h.n_ghost), g_h0(h.n_ghost), g_ref(4 * h.n_ghost);
-  std::vector<int> g_mat(h.n_ghost), g_body(h.n_ghost), g_flags(h.n_ghost), g_id(h.n_ghost), g_corners(8 * h.n_ghost);
+  g->mass.resize(n_ghost), g->h0.resize(n_ghost), g->ref.resize(4 * n_ghost);
+  g->material.resize(n_ghost), g->body.resize(n_ghost), g->flags.resize(n_ghost), g->id.resize(n_ghost);
+  g->corners.resize(8 * n_ghost);
   MPI_Datatype four_reals, eight_ints;
   PetscCallMPI(MPI_Type_contiguous(4, MPI_DOUBLE, &four_reals));
   PetscCallMPI(MPI_Type_commit(&four_reals));
@@ -500,53 +541,62 @@ PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
     PetscCall(PetscSFBcastEnd(gsf, type, root, leaf, MPI_REPLACE));
     PetscFunctionReturn(0);
   };
-  PetscCall(bcast(MPI_DOUBLE, sv.mass, g_mass.data()));
-  PetscCall(bcast(MPI_DOUBLE, sv.h0, g_h0.data()));
-  PetscCall(bcast(MPI_INT, sv.material, g_mat.data()));
-  PetscCall(bcast(MPI_INT, sv.body, g_body.data()));
-  PetscCall(bcast(MPI_INT, sv.flags, g_flags.data()));
-  PetscCall(bcast(MPI_INT, sv.id, g_id.data()));
-  PetscCall(bcast(eight_ints, sv.corners, g_corners.data()));
-  std::vector<double> own_ref;
+  PetscCall(bcast(MPI_DOUBLE, sv.mass, g->mass.data()));
+  PetscCall(bcast(MPI_DOUBLE, sv.h0, g->h0.data()));
+  PetscCall(bcast(MPI_INT, sv.material, g->material.data()));
+  PetscCall(bcast(MPI_INT, sv.body, g->body.data()));
+  PetscCall(bcast(MPI_INT, sv.flags, g->flags.data()));
+  PetscCall(bcast(MPI_INT, sv.id, g->id.data()));
+  PetscCall(bcast(eight_ints, sv.corners, g->corners.data()));
+  g->own_ref.clear();
   if (had_list) {
     const PetscReal* ref;
     PetscCall(DMSwarmGetField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
-    own_ref.assign(ref, ref + 4 * n);
+    g->own_ref.assign(ref, ref + 4 * n);
     PetscCall(DMSwarmRestoreField(ctx->swarm, "list_ref", nullptr, nullptr, (void**)&ref));
-    PetscCall(bcast(four_reals, own_ref.data(), g_ref.data()));
+    PetscCall(bcast(four_reals, g->own_ref.data(), g->ref.data()));
   }
   PetscCallMPI(MPI_Type_free(&four_reals));
   PetscCallMPI(MPI_Type_free(&eight_ints));
   PetscCall(PetscSFDestroy(&gsf));
+  PetscFunctionReturn(0);
+}
 
-  // Rows: owned (swarm index k) and ghosts (n + g), sorted by id.
+// The model's rows: owned (swarm index k) and ghosts (n + g), sorted by id, with their list
+// references (list_xyz, list_h: when there is a list) and each ghost's row (ghost_row).
+PetscErrorCode ArrangeRowsById(AppCtx* ctx, const GhostConstants& g, int had_list, std::vector<double>* list_xyz,
+                               std::vector<double>* list_h, std::vector<PetscInt>* ghost_row) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  const ParticleView& sv = ctx->view;
   const std::size_t rows = h.n_owned + h.n_ghost;
   std::vector<std::size_t> order(rows);
   std::iota(order.begin(), order.end(), 0);
-  auto id_of = [&](std::size_t k) { return k < h.n_owned ? sv.id[k] : g_id[k - h.n_owned]; };
+  auto id_of = [&](std::size_t k) { return k < h.n_owned ? sv.id[k] : g.id[k - h.n_owned]; };
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return id_of(a) < id_of(b); });
   h.mass.resize(rows), h.h0.resize(rows), h.material.resize(rows), h.body.resize(rows), h.flags.resize(rows);
   h.id.resize(rows), h.corners.resize(8 * rows), h.owned.assign(rows, 0), h.row_of_owned.resize(h.n_owned);
-  std::vector<double> list_xyz(had_list ? 3 * rows : 0), list_h(had_list ? rows : 0);
-  std::vector<PetscInt> ghost_row(h.n_ghost);
+  list_xyz->assign(had_list ? 3 * rows : 0, 0.0);
+  list_h->assign(had_list ? rows : 0, 0.0);
+  ghost_row->resize(h.n_ghost);
   for (std::size_t row = 0; row < rows; ++row) {
     const std::size_t k = order[row];
     const bool own = k < h.n_owned;
-    const std::size_t g = k - h.n_owned;
-    h.mass[row] = own ? sv.mass[k] : g_mass[g];
-    h.h0[row] = own ? sv.h0[k] : g_h0[g];
-    h.material[row] = own ? sv.material[k] : g_mat[g];
-    h.body[row] = own ? sv.body[k] : g_body[g];
-    h.flags[row] = own ? sv.flags[k] : g_flags[g];
+    const std::size_t q = k - h.n_owned;
+    h.mass[row] = own ? sv.mass[k] : g.mass[q];
+    h.h0[row] = own ? sv.h0[k] : g.h0[q];
+    h.material[row] = own ? sv.material[k] : g.material[q];
+    h.body[row] = own ? sv.body[k] : g.body[q];
+    h.flags[row] = own ? sv.flags[k] : g.flags[q];
     h.id[row] = id_of(k);
-    for (int a = 0; a < 8; ++a) h.corners[8 * row + a] = own ? sv.corners[8 * k + a] : g_corners[8 * g + a];
+    for (int a = 0; a < 8; ++a) h.corners[8 * row + a] = own ? sv.corners[8 * k + a] : g.corners[8 * q + a];
     h.owned[row] = own;
     if (own) h.row_of_owned[k] = static_cast<int>(row);
-    else ghost_row[g] = static_cast<PetscInt>(row);
+    else (*ghost_row)[q] = static_cast<PetscInt>(row);
     if (had_list) {
-      const double* ref = own ? &own_ref[4 * k] : &g_ref[4 * g];
-      for (int d = 0; d < 3; ++d) list_xyz[3 * row + d] = ref[d];
-      list_h[row] = ref[3];
+      const double* ref = own ? &g.own_ref[4 * k] : &g.ref[4 * q];
+      for (int d = 0; d < 3; ++d) (*list_xyz)[3 * row + d] = ref[d];
+      (*list_h)[row] = ref[3];
     }
   }
   for (std::size_t row = 1; row < rows; ++row)
@@ -554,12 +604,22 @@ PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
   h.view = ParticleView{rows, h.mass.data(), h.h0.data(), h.material.data(), h.body.data(), h.flags.data(),
                         h.id.data(), h.corners.data()};
   h.view.owned = h.owned.data();
-  h.X.assign(rows * B, 0.0);
-  h.Xdot.assign(rows * B, 0.0);
-  // The state SF: ghosts straight into their rows.
+  h.X.assign(rows * state::block, 0.0);
+  h.Xdot.assign(rows * state::block, 0.0);
+  PetscFunctionReturn(0);
+}
+
+// The state SF (ghosts straight into their rows) and the record of the build: its depth, the
+// owned positions it was built at, the particle count over all ranks.
+PetscErrorCode FinishHalo(AppCtx* ctx, const PetscScalar* u, PetscInt n, const std::vector<PetscSFNode>& remote,
+                          const std::vector<PetscInt>& ghost_row, double depth) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  constexpr int B = state::block;
   PetscCall(PetscSFDestroy(&h.sf));
   PetscCall(PetscSFCreate(ctx->comm, &h.sf));
-  PetscCall(PetscSFSetGraph(h.sf, n, n_ghost, ghost_row.data(), PETSC_COPY_VALUES, remote.data(), PETSC_COPY_VALUES));
+  PetscCall(PetscSFSetGraph(h.sf, n, static_cast<PetscInt>(h.n_ghost), const_cast<PetscInt*>(ghost_row.data()),
+                            PETSC_COPY_VALUES, const_cast<PetscSFNode*>(remote.data()), PETSC_COPY_VALUES));  // copied
   PetscCall(PetscSFSetUp(h.sf));
   if (h.state_type == MPI_DATATYPE_NULL) {
     PetscCallMPI(MPI_Type_contiguous(B, MPI_DOUBLE, &h.state_type));
@@ -574,7 +634,47 @@ PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &owned_count, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, ctx->comm));
   h.n_total = static_cast<std::size_t>(owned_count);
   h.builds++;
-  // 6. The model's list as the last build made it (the same pairs, the same grace ends).
+  PetscFunctionReturn(0);
+}
+
+// The cells, their owners and the migration (steps 2-4 of Decompose).
+PetscErrorCode DistributeOverCells(AppCtx* ctx, PetscInt n, double depth, bool force_balance) {
+  PetscFunctionBeginUser;
+  PetscInt step;
+  PetscReal t;
+  PetscCall(CurrentStepAndTime(ctx, &step, &t));
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(ctx->X, &u));
+  bool regrid;
+  PetscCall(UpdateCellGrid(ctx, u, n, depth, &regrid));
+  CellCensus census;
+  PetscCall(TakeCellCensus(ctx, u, n, &census));
+  PetscCall(VecRestoreArrayRead(ctx->X, &u));
+  PetscCall(RebalanceCells(ctx, census, regrid, force_balance, step, t));
+  PetscCall(MigrateToCellOwners(ctx, n, census.key_of));
+  PetscFunctionReturn(0);
+}
+
+// The halo of the owned particles as they are after the migration, and the model's list as the
+// last build made it (the same pairs, the same grace ends).
+PetscErrorCode BuildHalo(AppCtx* ctx, double depth, int had_list) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  PetscCall(HoldConstantFields(ctx));
+  PetscInt n;
+  PetscCall(DMSwarmGetLocalSize(ctx->swarm, &n));
+  h.n_owned = static_cast<std::size_t>(n);
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(ctx->X, &u));
+  std::vector<PetscSFNode> remote;
+  PetscCall(ExchangeHaloMembers(ctx, u, n, &remote));
+  h.n_ghost = remote.size();
+  GhostConstants ghosts;
+  PetscCall(FetchGhostConstants(ctx, n, remote, had_list, &ghosts));
+  std::vector<double> list_xyz, list_h;
+  std::vector<PetscInt> ghost_row;
+  PetscCall(ArrangeRowsById(ctx, ghosts, had_list, &list_xyz, &list_h, &ghost_row));
+  PetscCall(FinishHalo(ctx, u, n, remote, ghost_row, depth));
   ctx->model->invalidate_neighbours();
   if (had_list) {
     const ParticleView* v;
@@ -583,6 +683,33 @@ PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
     ctx->model->restore_list(*v, x, list_xyz, list_h);
   }
   PetscCall(VecRestoreArrayRead(ctx->X, &u));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+// 1. the list reference into the swarm; 2. the halo depth; 3. cells and owners; 4. migration;
+// 5. the halo; 6. the model's list as before.
+PetscErrorCode Decompose(AppCtx* ctx, bool force_balance) {
+  PetscFunctionBeginUser;
+  Halo& h = ctx->halo;
+  PetscCallMPI(MPI_Comm_rank(ctx->comm, &h.rank));
+  PetscCallMPI(MPI_Comm_size(ctx->comm, &h.size));
+  if (h.size == 1) PetscFunctionReturn(0);
+  if (ctx->log_events.registered) PetscCall(PetscLogEventBegin(ctx->log_events.migration, 0, 0, 0, 0));
+  if (!h.collective) {
+    h.collective = std::make_unique<MpiCollective>(ctx->comm);
+    ctx->model->set_collective(h.collective.get());
+  }
+  PetscCall(HoldConstantFields(ctx));
+  PetscInt n;
+  PetscCall(DMSwarmGetLocalSize(ctx->swarm, &n));
+  int had_list = 0;
+  PetscCall(SaveListReference(ctx, n, &had_list));
+  double depth;
+  PetscCall(RequiredHaloDepth(ctx, &depth));
+  PetscCall(DistributeOverCells(ctx, n, depth, force_balance));
+  PetscCall(BuildHalo(ctx, depth, had_list));
   if (ctx->log_events.registered) PetscCall(PetscLogEventEnd(ctx->log_events.migration, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
