@@ -69,7 +69,8 @@ class MaterialUpdate {
   };
   // On many ranks, the elements whose update can reach an owned particle (per body centre).
   std::vector<char> elements_near_owned(const ParticleView& view, const double* X) const;
-  void update_element(const ParticleView& view, double* X, double dt, const ElementInputs& in, ElementStep& st);
+  // Flow, failure, damage and erosion of one element, and the energy they release.
+  void update_element(const ParticleView& view, double dt, const ElementInputs& in, ElementStep& st);
   void release_eroded(const ParticleView& view, const ElementInputs& in, ElementStep& st);
   void gather_yield_state(const ElementInputs& in, ElementStep& st) const;
   void flow_plastically(const ParticleView& view, const ElementInputs& in, double dt, ElementStep& st);

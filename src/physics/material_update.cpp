@@ -39,7 +39,7 @@ ElementUpdate MaterialUpdate::apply(const ParticleView& view, double* X, double 
     st.mm = &mm;
     st.s = X + e * state::block;
     st.tally = owned ? &out : &ghost_tally;  // only the owner of the body centre counts an element
-    update_element(view, X, dt, in, st);
+    update_element(view, dt, in, st);
   }
   out.ghosts_changed = ghost_tally.changed();
   deposit_entropy(view, X);
@@ -73,8 +73,7 @@ std::vector<char> MaterialUpdate::elements_near_owned(const ParticleView& view, 
   return near;
 }
 
-void MaterialUpdate::update_element(const ParticleView& view, double* X, double dt, const ElementInputs& in,
-                                    ElementStep& st) {
+void MaterialUpdate::update_element(const ParticleView& view, double dt, const ElementInputs& in, ElementStep& st) {
   st.before = elements_.respond(view, st.e, in);
   st.W0 = stored_energy(st.before);
   if (eroded(in.internal.d, in.internal.D)) {
