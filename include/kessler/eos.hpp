@@ -1,5 +1,11 @@
-// Equations of state in (rho, s) form (method.md section 8).
-// Pointwise, PETSc-free. Internal units (units.hpp).
+// Equations of state in (rho, s) form (method.md section 8): the interface every EOS implements,
+// and the registry that chooses one by name (-material_NAME_eos). Pointwise, PETSc-free.
+// Internal units (units.hpp).
+//
+// An EOS is one file, src/physics/eos_NAME.cpp, that defines its Eos class and its EosType (its
+// parameters with units and bounds, its reference bulk modulus and modulus exponent, and its
+// construction), plus one entry in the list of src/physics/eos.cpp. Material holds the values;
+// everything that depends on which EOS a material has goes through its EosType.
 #pragma once
 #include <cstddef>
 #include <memory>
@@ -32,58 +38,61 @@ class Eos {
   virtual double max_density() const = 0;
 };
 
-// Build the EOS of a material (tabulates the reference isentrope for Mie-Gruneisen).
-// Throws std::invalid_argument for unphysical parameters (rho0, cv, theta0, c0 <= 0, gamma <= 1).
+// One parameter of an EOS: option -material_NAME_<name>, column of the built-in table.
+struct EosParameter {
+  enum class Bound { finite, nonnegative, positive, above_one };
+  const char* name;
+  const char* unit;          // interface unit ("" for a plain number)
+  double factor;             // internal value = interface value * factor
+  double Material::*member;  // where Material keeps it; nullptr: Material::eos_values[name]
+  Bound bound;               // what an override must satisfy
+  double default_value;      // interface units, for a material defined from scratch; NaN: required
+  const char* inert;         // non-null: the parameter is data only, and this says why (a warning)
+};
+
+// An equation of state as the registry knows it.
+struct EosType {
+  std::string name;         // -material_NAME_eos value, Material::eos
+  std::string description;  // for -help and messages
+  // Its parameters, in the order they are listed (rho0, cv and theta0 of most EOS included).
+  std::vector<EosParameter> parameters;
+  // A solid: the material may have a shear modulus G0 and strength elements.
+  bool solid;
+  // Builds the EOS of the material (validating the parameters: std::invalid_argument).
+  std::unique_ptr<Eos> (*make)(const Material&);
+  // Reference bulk modulus K0 (Mbar), the isentropic modulus at (rho0, theta0).
+  double (*reference_bulk_modulus)(const Material&);
+  // Exponent n of the contact-stiffness scaling K(rho) = K0 (rho/rho0)^n.
+  double (*bulk_modulus_exponent)(const Material&);
+};
+
+// The registered EOS names, in registration order: mie_gruneisen, ideal_gas.
+std::vector<std::string> eos_names();
+// The EOS of that name; throws std::invalid_argument listing the known names.
+const EosType& eos_type(const std::string& name);
+// Where m keeps the value of p (internal units): its member, or m.eos_values[p.name].
+double& eos_parameter_value(Material& m, const EosParameter& p);
+double eos_parameter_value(const Material& m, const EosParameter& p);
+// Checks every parameter of m's EOS against its bound; throws std::invalid_argument
+// "<option_prefix><name> must be > 0 (got -1)" for the first that fails (values shown in
+// interface units). option_prefix is e.g. "-material_al6061t6_".
+void check_eos_parameters(const Material& m, const std::string& option_prefix);
+
+// Build the EOS of a material (the EosType of m.eos). Throws std::invalid_argument for an
+// unknown EOS name or unphysical parameters (rho0, cv, theta0, c0 <= 0, gamma <= 1).
 std::unique_ptr<Eos> make_eos(const Material& material);
 
-// The two implementations are exposed (and final) so that a caller that knows the kind can call
-// evaluate() without virtual dispatch.
+// The parameters most EOS share, with one unit and bound each: rho0 (g/cm^3, > 0, required),
+// cv (J/(kg K), > 0, required), theta0 (K, > 0, default 300: the reference temperature, at which
+// a solid is stress-free).
+EosParameter reference_density_parameter();
+EosParameter specific_heat_parameter();
+EosParameter reference_temperature_parameter();
 
-// Ideal gas: u = cv theta, theta = theta0 (rho/rho0)^(gamma-1) exp(s/cv), P = (gamma-1) rho u,
-// cs2 = gamma P / rho; s = 0 at (rho0, theta0). Valid for 0 < rho < inf.
-class IdealGasEos final : public Eos {
- public:
-  explicit IdealGasEos(const Material& material);
-  ThermoState evaluate(double rho, double s) const override;
-  double entropy(double rho, double theta) const override;
-  double min_density() const override { return 0.0; }  // exclusive bound
-  double max_density() const override;                // +infinity
- private:
-  [[noreturn]] void throw_out_of_range(double rho) const;
-  std::string name_;
-  double rho0_, theta0_, cv_, gamma_, inv_cv_, inv_rho0_;
-};
-
-// Mie-Gruneisen with a linear Us-up Hugoniot and Gamma rho = gamma0 rho0 (method.md section 8), in
-// entropy form with s = 0 at (rho0, theta0). With eta = 1 - rho0/rho:
-//   theta = theta0 exp(gamma0 eta + s/cv),  e = e_s(eta) + cv theta0 exp(gamma0 eta) (exp(s/cv) - 1),
-// and P = rho0 de/deta = rho^2 de/drho|s. The reference isentrope e_s is integrated once (exact
-// solution of the linear ODE de_s/deta = gamma0 e_s + P_H/rho0 - gamma0 e_H, Gauss-Legendre
-// quadrature per interval) and stored as quintic Hermite polynomials on a uniform grid in eta, so
-// P and cs2 are the analytic derivatives of the returned e (thermodynamically exact to round-off).
-// Valid for rho in (0, rho0 / (1 - 0.9/s1)] (and <= 0.97 of the singular compression). The table
-// covers eta >= table_eta_min; below it (rho < rho0/3.33) the tension isentrope is evaluated in
-// closed form, e_s = c0^2 eta^2 / 2 (exact for P_H = rho0 c0^2 eta), so an expanding particle
-// stays in range: its tension grows with the expansion and costs it energy, and only a state
-// that has the energy goes on expanding.
-class MieGruneisenEos final : public Eos {
- public:
-  static constexpr double table_eta_min = 1.0 - 1.0 / 0.3;
-  explicit MieGruneisenEos(const Material& material, int intervals_per_unit_eta = 512);
-  ThermoState evaluate(double rho, double s) const override;
-  double entropy(double rho, double theta) const override;
-  double min_density() const override { return rho_min_; }  // 0, exclusive
-  double max_density() const override { return rho_max_; }
-
- private:
-  struct Interval { double c[6]; };  // e_s on one interval as a quintic in t in [0, 1)
-  [[noreturn]] void throw_out_of_range(double rho) const;
-  std::string name_;
-  std::vector<Interval> coef_;
-  double rho0_, theta0_, cv_, inv_cv_, gamma0_, c0_;
-  double rho_min_, rho_max_;
-  double eta_lo_, h_, inv_h_;  // table grid: eta_lo + i h, i = 0..coef_.size()
-  double cs2_floor_;
-};
+// Shared by the implementations: throws std::invalid_argument "EOS of material 'NAME': what"
+// unless ok, and the message of a density outside [lo, hi].
+void eos_require(bool ok, const Material& m, const char* what);
+std::string eos_range_message(const char* kind, const std::string& name, double rho, double rho0, double lo,
+                              double hi);
 
 }  // namespace kessler

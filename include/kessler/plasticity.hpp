@@ -14,6 +14,7 @@
 // yield model. The choice belongs to the time loop, not to this module.
 #pragma once
 #include <Eigen/Core>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <string>
@@ -55,14 +56,28 @@ class YieldModel {
   virtual const char* name() const = 0;
 };
 
-// The names make_yield_model accepts: "report", "steinberg_guinan", "johnson_cook".
+// A yield model as the registry knows it (-material_NAME_yield_model): one file,
+// src/physics/yield_NAME.cpp, that defines the model and its YieldModelType, plus one entry in
+// the list of src/physics/plasticity.cpp.
+struct YieldModelType {
+  const char* name;
+  // Throws std::invalid_argument (yield_model_error) when m lacks the data the model needs.
+  std::unique_ptr<YieldModel> (*make)(const Material& m, const YieldOptions& options);
+};
+
+// The registered names, in registration order: "report", "steinberg_guinan", "johnson_cook".
 std::vector<std::string> yield_model_names();
+// The model of that name; throws std::invalid_argument listing the known names.
+const YieldModelType& yield_model_type(const std::string& name);
 
 // The yield model of that name for material m. Throws std::invalid_argument for an unknown name
 // (listing the known ones) or when m lacks the data the model needs (report and
 // steinberg_guinan need has_strength_data, johnson_cook needs has_johnson_cook).
 std::unique_ptr<YieldModel> make_yield_model(const std::string& name, const Material& m,
                                              const YieldOptions& options = {});
+
+// Throws std::invalid_argument "yield model 'MODEL' for material 'NAME': why".
+[[noreturn]] void yield_model_error(const Material& m, const char* model, const std::string& why);
 
 // The report's model (method.md §4): Y = <alpha/J> <1 - beta (theta - theta0)/(theta_m - theta0)> Y0,
 // theta0 = m.theta0, theta_m = m.Tm0 (the melt temperature at the reference density), Y0 = m.Y0.
@@ -194,7 +209,42 @@ struct FailureState {
   double J = 1;                                                 // element Jacobian
 };
 
-// Bit mask of the criteria that hold (0: none).
+// A failure criterion: whether it holds for the threshold p.*threshold, the state and its
+// symmetric deviatoric stress S. Criterion k of failure_criteria is bit 1 << k of
+// failure_modes(); history.csv (failed_<name>) and checkpoints keep this order and these names,
+// so a new criterion goes at the end: a function (src/physics/failure_criteria.cpp or its own
+// file), a threshold in FailureParameters, and one entry in the table.
+struct FailureCriterion {
+  const char* name;
+  double FailureParameters::*threshold;
+  // -material_NAME_<option> sets the threshold (nullptr: no option); unit "GPa" is a stress
+  // (1e30 and above: off), "" a plain number.
+  const char* option;
+  const char* unit;
+  const char* help;
+  bool (*holds)(double threshold, const FailureState& state, const Eigen::Matrix3d& S);
+};
+
+bool spall_failure(double spall_pressure, const FailureState& st, const Eigen::Matrix3d& S);          // P < -threshold
+bool shear_failure(double shear_stress, const FailureState& st, const Eigen::Matrix3d& S);            // tau > threshold
+bool eigenvalue_failure(double max_eigenvalue, const FailureState& st, const Eigen::Matrix3d& S);     // largest eigenvalue of S > threshold
+bool plastic_strain_failure(double plastic_strain, const FailureState& st, const Eigen::Matrix3d& S); // eps_p > threshold
+bool inversion_failure(double jacobian, const FailureState& st, const Eigen::Matrix3d& S);            // J <= threshold
+
+inline constexpr FailureCriterion failure_criteria[] = {
+    {"spall", &FailureParameters::spall_pressure, "spall_pressure", "GPa", "failure when the pressure is below minus this",
+     spall_failure},
+    {"shear", &FailureParameters::failure_shear_stress, "failure_shear_stress", "GPa", "failure when tau exceeds this",
+     shear_failure},
+    {"eigenvalue", &FailureParameters::max_deviatoric_eigenvalue, "failure_eigenvalue", "GPa",
+     "failure when the largest deviatoric stress eigenvalue exceeds this", eigenvalue_failure},
+    {"strain", &FailureParameters::failure_plastic_strain, "failure_strain", "",
+     "failure when the effective plastic strain exceeds this", plastic_strain_failure},
+    {"inversion", &FailureParameters::failure_jacobian, nullptr, "", "failure when J <= this", inversion_failure},
+};
+constexpr int failure_mode_count = static_cast<int>(std::size(failure_criteria));
+
+// Bit mask of the criteria that hold (0: none); the bits of the criteria above.
 enum FailureMode : unsigned {
   failure_none = 0,
   failure_spall = 1u << 0,
@@ -203,8 +253,7 @@ enum FailureMode : unsigned {
   failure_plastic_strain = 1u << 3,
   failure_inversion = 1u << 4,
 };
-constexpr int failure_mode_count = 5;
-// Name of criterion k (bit 1 << k): spall, shear, eigenvalue, strain, inversion.
+// Name of criterion k (bit 1 << k): spall, shear, eigenvalue, strain, inversion; "unknown" out of range.
 const char* failure_mode_name(int k);
 unsigned failure_modes(const FailureParameters& p, const FailureState& state);
 inline bool fails(const FailureParameters& p, const FailureState& state) {

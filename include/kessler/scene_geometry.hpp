@@ -24,13 +24,11 @@
 
 namespace kessler {
 
-enum class ShapeKind { sphere, box, cylinder, hollow_sphere, hollow_cylinder };
-
 // One body of the scene. Option names are "-" + name + "_" + field (e.g. -plate_diameter).
 // Fields a shape does not use are ignored.
 struct BodyGeometry {
   std::string name;
-  ShapeKind shape = ShapeKind::sphere;
+  std::string shape = "sphere";     // name of a registered Shape
   Eigen::Vector3d center{0, 0, 0};  // cm
   double diameter = 0;               // cm: sphere, hollow_sphere, cylinder, hollow_cylinder
   double inner_diameter = 0;         // cm: hollow_sphere, hollow_cylinder
@@ -57,15 +55,54 @@ struct LatticeSite {
   std::array<int, 3> cell{0, 0, 0};  // corner: its lattice index; body centre: its cell
 };
 
-// The known shape names, in ShapeKind order: sphere, box, cylinder, hollow_sphere, hollow_cylinder.
+// A body shape: one file, src/physics/shape_NAME.cpp, that defines the class and a function
+// returning its instance, plus one entry in the list of src/physics/scene_geometry.cpp. Every
+// member takes a body of this shape; all but validate() assume it is valid.
+class Shape {
+ public:
+  virtual ~Shape() = default;
+  virtual const char* name() const = 0;
+  // The BodyGeometry fields (option suffixes) the shape uses, of diameter, inner_diameter,
+  // length, axis, size: a field given for a shape that does not use it gets a warning.
+  virtual std::vector<std::string> fields() const = 0;
+  // Throws std::invalid_argument naming the offending option (shape_checks below) when a field
+  // the shape uses is invalid.
+  virtual void validate(const BodyGeometry& body) const = 0;
+  // The smallest dimension the lattice must resolve (a hollow body's wall, not its diameter).
+  virtual double smallest_dimension(const BodyGeometry& body) const = 0;
+  // Half the edge lengths of the axis-aligned bounding box, centred on body.center.
+  virtual Eigen::Vector3d half_extent(const BodyGeometry& body) const = 0;
+  // Whether r = x - body.center lies inside, with the faces moved outwards by tol (inwards for
+  // tol < 0).
+  virtual bool contains(const BodyGeometry& body, const Eigen::Vector3d& r, double tol) const = 0;
+  virtual double volume(const BodyGeometry& body) const = 0;
+  // Per global axis d, the extent of a pair of flat faces normal to e_d centred on the body, or 0
+  // where there is none (rule 2 of the lattice origin above).
+  virtual Eigen::Vector3d flat_face_extent(const BodyGeometry&) const { return Eigen::Vector3d::Zero(); }
+  // The length L along global axis d of the standing-wave velocities (-<body>_velocity_sine),
+  // from body.center[d] - L/2.
+  virtual double wave_extent(const BodyGeometry& body, int d) const = 0;
+};
+
+// The registered shape names, in registration order: sphere, box, cylinder, hollow_sphere,
+// hollow_cylinder.
 std::vector<std::string> shape_names();
-std::string shape_name(ShapeKind shape);
-// Throws std::invalid_argument listing the known names.
-ShapeKind parse_shape(const std::string& name);
+// The shape of that name; throws std::invalid_argument listing the known names.
+const Shape& find_shape(const std::string& name);
+
+// Checks shared by the shapes' validate(): each throws std::invalid_argument naming the option,
+// e.g. "-plate_diameter must be > 0 (got -1)".
+namespace shape_checks {
+std::string option(const BodyGeometry& body, const char* field);  // "-" + body.name + "_" + field
+std::string format(double v);
+void positive(const BodyGeometry& body, const char* field, double v);
+void inner_smaller(const BodyGeometry& body);  // 0 < inner_diameter < diameter
+void axis(const BodyGeometry& body);           // finite and non-zero
+}  // namespace shape_checks
 
 // Throws std::invalid_argument naming the offending option, e.g.
-// "-plate_diameter must be > 0 (got -1)". Checks spacing > 0, a finite center, the fields the
-// shape needs, and that the spacing is smaller than the body's smallest dimension (a hollow
+// "-plate_diameter must be > 0 (got -1)". Checks a known shape, spacing > 0, a finite center, the
+// fields the shape needs, and that the spacing is smaller than the body's smallest dimension (a hollow
 // body's smallest dimension is its wall thickness).
 void validate_geometry(const BodyGeometry& body);
 

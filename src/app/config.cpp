@@ -19,52 +19,52 @@ namespace kessler {
 
 namespace {
 
-const char* parameter_unit(const std::string& p) {
-  static const std::map<std::string, const char*> units = {
-      {"rho0", "g/cm^3"}, {"c0", "km/s"}, {"cv", "J/(kg K)"},     {"G0", "GPa"},      {"Y0", "GPa"},
-      {"Ymax", "GPa"},    {"A", "1/GPa"}, {"B", "1/K"},           {"Tm0", "K"},       {"theta0", "K"},
-      {"jc_A", "GPa"},    {"jc_B", "GPa"}, {"jc_Tmelt", "K"},     {"jc_epsdot0", "1/s"}};
-  auto it = units.find(p);
-  return it == units.end() ? "" : it->second;
-}
-
-// The material called `name`: built-in (with -material_NAME_PARAM overrides), or an ideal gas
-// defined by -material_NAME_gamma, _cv, _rho0.
+// The material called `name`: built-in (with -material_NAME_PARAM overrides), or defined by its
+// EOS's parameters: -material_NAME_eos names the EOS (default: the table's for a built-in, and
+// ideal_gas for a material given -material_NAME_gamma).
 Material resolve_material(OptionReader& opt, const std::string& name, const std::string& option,
                           std::vector<std::string>& warnings) {
-  Material m;
   const auto names = builtin_material_names();
   const std::string pre = "material_" + name + "_";
-  if (std::find(names.begin(), names.end(), name) != names.end()) {
-    m = builtin_material(name);
-  } else if (opt.has(pre + "gamma")) {
-    const double gamma = opt.real(pre + "gamma", 1.4, "", "ideal gas ratio of specific heats");
-    if (!(gamma > 1)) throw InputError("-" + pre + "gamma must be > 1 (got " + format_real(gamma) + ")");
-    if (!opt.has(pre + "cv") || !opt.has(pre + "rho0"))
-      throw InputError("ideal gas '" + name + "' needs -" + pre + "cv and -" + pre + "rho0 as well as -" + pre + "gamma");
-    const double cv = opt.positive(pre + "cv", 0, "J/(kg K)", "ideal gas specific heat");
-    const double rho0 = opt.positive(pre + "rho0", 0, "g/cm^3", "ideal gas reference density");
-    const double theta0 = opt.positive(pre + "theta0", 300, "K", "ideal gas reference temperature");
-    m = make_ideal_gas(name, gamma, cv, rho0, theta0);
-  } else {
-    throw InputError(option + ": unknown material '" + name + "' (known: " + join(names) +
-                     "; or define an ideal gas with -" + pre + "gamma, -" + pre + "cv, -" + pre + "rho0)");
-  }
+  const bool builtin = std::find(names.begin(), names.end(), name) != names.end();
+  std::string eos;
+  if (opt.has(pre + "eos"))  // read only when given: a checkpoint's record stays as it was without it
+    eos = opt.choice(pre + "eos", builtin ? builtin_material(name).eos : "", eos_names(),
+                     "equation of state of material " + name);
+  else if (builtin)
+    eos = builtin_material(name).eos;
+  else if (opt.has(pre + "gamma"))
+    eos = "ideal_gas";
+  else
+    throw InputError(option + ": unknown material '" + name + "' (known: " + join(names) + "; or define one with -" +
+                     pre + "eos " + join(eos_names(), "|") + " and its parameters, e.g. an ideal gas with -" + pre +
+                     "gamma, -" + pre + "cv, -" + pre + "rho0)");
+  Material m = builtin ? builtin_material(name) : material_with_eos(name, eos);
+  set_eos(m, eos);
+  const EosType& type = eos_type(eos);
   for (const auto& p : material_parameter_names(m)) {
     const std::string key = pre + p;
     if (!opt.has(key)) continue;
-    const double v = opt.real(key, interface_value(m, p), parameter_unit(p), "material parameter override");
-    if (p == "b")  // the table's column, kept as data: the EOS here holds Gamma rho constant
-      warnings.push_back("-" + key + " does nothing: the Mie-Gruneisen EOS holds Gamma rho constant (docs/method.md §8)");
+    const double v = opt.real(key, interface_value(m, p), material_parameter_unit(m, p), "material parameter override");
+    for (const EosParameter& ep : type.parameters)
+      if (ep.inert && p == ep.name) warnings.push_back("-" + key + " does nothing: " + ep.inert);
     try {
       set_material_parameter(m, p, v);
     } catch (const std::exception& e) {
       throw InputError("-" + key + ": " + e.what());
     }
   }
-  if (!(m.rho0 > 0)) throw InputError("-" + pre + "rho0 must be > 0");
-  if (!(m.cv > 0)) throw InputError("-" + pre + "cv must be > 0");
-  if (m.eos_kind == EosKind::mie_gruneisen && !(m.c0 > 0)) throw InputError("-" + pre + "c0 must be > 0");
+  const auto missing = missing_eos_parameters(m);
+  if (!missing.empty()) {
+    std::vector<std::string> given;
+    for (const auto& p : missing) given.push_back("-" + pre + p);
+    throw InputError("material '" + name + "' with the " + eos + " EOS needs " + join(given));
+  }
+  try {
+    check_eos_parameters(m, "-" + pre);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
   return m;
 }
 
@@ -430,7 +430,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   }
 
   // Scene
-  opt.document("<body>_shape", "sphere", "", "sphere, box, cylinder, hollow_sphere, hollow_cylinder");
+  opt.document("<body>_shape", "sphere", "", join(shape_names()));
   opt.document("<body>_center", "0,0,0", "cm", "centre of the body");
   opt.document("<body>_diameter", "-", "cm", "outer diameter (sphere, cylinder, hollow shapes)");
   opt.document("<body>_inner_diameter", "-", "cm", "inner diameter (hollow shapes)");
@@ -444,6 +444,8 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   opt.document("<body>_strength", "solid", "", "build the body's 9-node strength elements (default: true if the material has a shear modulus G0, false for gases)");
   opt.document("<body>_velocity_sine", "-", "km/s,-,-[,-]", "standing-wave velocity A,axis,n[,component]: v[component] += A sin(pi n (x[axis] - lo)/L) over the body (component defaults to axis)");
   opt.document("<body>_velocity_cosine", "-", "km/s,-,-[,-]", "the same with cos: antinodes at the body's ends (a shear mode between free or mirror faces)");
+  opt.document("material_<name>_eos", "table", "", "equation of state (" + join(eos_names()) +
+                                                 "; default: the table's, ideal_gas if -material_<name>_gamma is given)");
   opt.document("material_<name>_<param>", "table", "", "override a material parameter (see README)");
   // Read only when a body has elements; listed here so that -help shows them in every case.
   opt.document("kessler_yield_measure", "von_mises", "", "yield when sqrt(3) tau > Y (von_mises) or the report's tau > Y (report)");
@@ -472,7 +474,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     g.name = b;
     const std::string pre = b + "_";
     const std::string shape = opt.choice(pre + "shape", "sphere", shape_names(), "shape of body " + b);
-    g.shape = parse_shape(shape);
+    g.shape = shape;
     g.center = opt.vector3(pre + "center", Eigen::Vector3d::Zero(), "cm", "centre of body " + b);
     g.diameter = opt.real(pre + "diameter", 0, "cm", "outer diameter");
     g.inner_diameter = opt.real(pre + "inner_diameter", 0, "cm", "inner diameter");
@@ -507,14 +509,7 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
                        "; leave it out for the material's reference temperature)");
     // Geometry fields the shape does not use: given, they would do nothing.
     {
-      std::vector<std::string> used;
-      switch (g.shape) {
-        case ShapeKind::sphere: used = {"diameter"}; break;
-        case ShapeKind::hollow_sphere: used = {"diameter", "inner_diameter"}; break;
-        case ShapeKind::cylinder: used = {"diameter", "length", "axis"}; break;
-        case ShapeKind::hollow_cylinder: used = {"diameter", "inner_diameter", "length", "axis"}; break;
-        case ShapeKind::box: used = {"size"}; break;
-      }
+      const std::vector<std::string> used = find_shape(shape).fields();
       for (const char* field : {"diameter", "inner_diameter", "length", "axis", "size"})
         if (opt.has(pre + field) && std::find(used.begin(), used.end(), field) == used.end()) {
           std::vector<std::string> names;
@@ -573,11 +568,12 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
       const double v = opt.nonnegative(pre + name, std::isfinite(def) ? def * units::pressure_to_GPa : 1e30, "GPa", help);
       return v >= 1e30 ? FailureParameters::off : v * units::pressure_from_GPa;
     };
-    f.spall_pressure = stress("spall_pressure", f.spall_pressure, "failure when the pressure is below minus this");
-    f.failure_shear_stress = stress("failure_shear_stress", f.failure_shear_stress, "failure when tau exceeds this");
-    f.max_deviatoric_eigenvalue = stress("failure_eigenvalue", f.max_deviatoric_eigenvalue,
-                                         "failure when the largest deviatoric stress eigenvalue exceeds this");
-    f.failure_plastic_strain = opt.nonnegative(pre + "failure_strain", f.failure_plastic_strain, "", "failure when the effective plastic strain exceeds this");
+    for (const FailureCriterion& c : failure_criteria) {
+      if (!c.option) continue;
+      double& threshold = f.*(c.threshold);
+      threshold = std::string(c.unit) == "GPa" ? stress(c.option, threshold, c.help)
+                                               : opt.nonnegative(pre + c.option, threshold, c.unit, c.help);
+    }
     f.omega = opt.positive(pre + "damage_omega", f.omega, "", "damage growth per step after failure");
     try {
       check_failure_parameters(f);

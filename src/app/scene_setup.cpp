@@ -93,7 +93,7 @@ PetscErrorCode CreateScene(AppCtx* ctx) {
     const BodySpec& spec = cfg.bodies[b];
     PetscCall(PetscPrintf(ctx->comm,
                           "  body %-12s %-16s %-9s particles %9zu  elements %8zu  mass %.6g g  spacing %g cm  F0 %.6f  P0 %.4g GPa\n",
-                          r.name.c_str(), shape_name(spec.geometry.shape).c_str(),
+                          r.name.c_str(), spec.geometry.shape.c_str(),
                           model.materials()[spec.material].material.name.c_str(), r.particles, r.elements, r.mass,
                           spec.geometry.spacing, r.stretch, r.pressure * units::pressure_to_GPa));
   }

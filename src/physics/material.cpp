@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "kessler/eos.hpp"
 #include "kessler/units.hpp"
 
 namespace kessler {
@@ -17,14 +18,15 @@ namespace {
 #include "material_table.inc"
 
 // ---------------------------------------------------------------------------------------------
-// Parameter descriptors: csv column name -> member, conversion factor, data set it belongs to.
-// One table serves the csv parser, set_material_parameter and interface_value, so the unit
-// conversions live in exactly one place.
+// Parameter descriptors of the data sets other than the EOS (whose parameters its EosType lists):
+// csv column name -> member, conversion factor, data set it belongs to. One table serves the csv
+// parser, set_material_parameter and interface_value, so the unit conversions live in one place.
 
-enum class ParamGroup { common, mie_gruneisen, ideal_gas, steinberg_guinan, johnson_cook };
+enum class ParamGroup { solid, steinberg_guinan, johnson_cook };
 
 struct ParamInfo {
   const char* name;
+  const char* unit;  // interface unit
   double Material::*member;
   double factor;  // internal = interface * factor
   ParamGroup group;
@@ -33,38 +35,28 @@ struct ParamInfo {
 constexpr double per_GPa = units::compliance_from_per_GPa;
 
 const ParamInfo kParams[] = {
-    {"rho0", &Material::rho0, 1.0, ParamGroup::common},
-    {"c0", &Material::c0, units::velocity_from_km_per_s, ParamGroup::mie_gruneisen},
-    {"s1", &Material::s1, 1.0, ParamGroup::mie_gruneisen},
-    {"gamma0", &Material::gamma0, 1.0, ParamGroup::mie_gruneisen},
-    {"b", &Material::b, 1.0, ParamGroup::mie_gruneisen},
-    {"cv", &Material::cv, units::specific_heat_from_SI, ParamGroup::common},
-    {"G0", &Material::G0, units::pressure_from_GPa, ParamGroup::mie_gruneisen},  // any solid: the elastic shear modulus
-    {"Y0", &Material::Y0, units::pressure_from_GPa, ParamGroup::steinberg_guinan},
-    {"Ymax", &Material::Ymax, units::pressure_from_GPa, ParamGroup::steinberg_guinan},
-    {"beta", &Material::sg_beta, 1.0, ParamGroup::steinberg_guinan},
-    {"n", &Material::sg_n, 1.0, ParamGroup::steinberg_guinan},
-    {"eps_i", &Material::sg_eps_i, 1.0, ParamGroup::steinberg_guinan},
-    {"A", &Material::sg_A, per_GPa, ParamGroup::steinberg_guinan},
-    {"B", &Material::sg_B, 1.0, ParamGroup::steinberg_guinan},  // 1/K: no conversion
-    {"Tm0", &Material::Tm0, 1.0, ParamGroup::steinberg_guinan},
-    {"melt_a", &Material::melt_a, 1.0, ParamGroup::steinberg_guinan},
-    {"theta0", &Material::theta0, 1.0, ParamGroup::common},
-    {"gamma", &Material::gamma, 1.0, ParamGroup::ideal_gas},
-    {"jc_A", &Material::jc_A, units::pressure_from_GPa, ParamGroup::johnson_cook},
-    {"jc_B", &Material::jc_B, units::pressure_from_GPa, ParamGroup::johnson_cook},
-    {"jc_n", &Material::jc_n, 1.0, ParamGroup::johnson_cook},
-    {"jc_C", &Material::jc_C, 1.0, ParamGroup::johnson_cook},
-    {"jc_m", &Material::jc_m, 1.0, ParamGroup::johnson_cook},
-    {"jc_Tmelt", &Material::jc_Tmelt, 1.0, ParamGroup::johnson_cook},
-    {"jc_epsdot0", &Material::jc_epsdot0, units::rate_from_per_s, ParamGroup::johnson_cook},
+    {"G0", "GPa", &Material::G0, units::pressure_from_GPa, ParamGroup::solid},  // the elastic shear modulus
+    {"Y0", "GPa", &Material::Y0, units::pressure_from_GPa, ParamGroup::steinberg_guinan},
+    {"Ymax", "GPa", &Material::Ymax, units::pressure_from_GPa, ParamGroup::steinberg_guinan},
+    {"beta", "", &Material::sg_beta, 1.0, ParamGroup::steinberg_guinan},
+    {"n", "", &Material::sg_n, 1.0, ParamGroup::steinberg_guinan},
+    {"eps_i", "", &Material::sg_eps_i, 1.0, ParamGroup::steinberg_guinan},
+    {"A", "1/GPa", &Material::sg_A, per_GPa, ParamGroup::steinberg_guinan},
+    {"B", "1/K", &Material::sg_B, 1.0, ParamGroup::steinberg_guinan},  // 1/K: no conversion
+    {"Tm0", "K", &Material::Tm0, 1.0, ParamGroup::steinberg_guinan},
+    {"melt_a", "", &Material::melt_a, 1.0, ParamGroup::steinberg_guinan},
+    {"jc_A", "GPa", &Material::jc_A, units::pressure_from_GPa, ParamGroup::johnson_cook},
+    {"jc_B", "GPa", &Material::jc_B, units::pressure_from_GPa, ParamGroup::johnson_cook},
+    {"jc_n", "", &Material::jc_n, 1.0, ParamGroup::johnson_cook},
+    {"jc_C", "", &Material::jc_C, 1.0, ParamGroup::johnson_cook},
+    {"jc_m", "", &Material::jc_m, 1.0, ParamGroup::johnson_cook},
+    {"jc_Tmelt", "K", &Material::jc_Tmelt, 1.0, ParamGroup::johnson_cook},
+    {"jc_epsdot0", "1/s", &Material::jc_epsdot0, units::rate_from_per_s, ParamGroup::johnson_cook},
 };
 
 bool group_applies(const Material& m, ParamGroup g) {
   switch (g) {
-    case ParamGroup::common: return true;
-    case ParamGroup::mie_gruneisen: return m.eos_kind == EosKind::mie_gruneisen;
-    case ParamGroup::ideal_gas: return m.eos_kind == EosKind::ideal_gas;
+    case ParamGroup::solid: return eos_type(m.eos).solid;
     case ParamGroup::steinberg_guinan: return m.has_strength_data;
     case ParamGroup::johnson_cook: return m.has_johnson_cook;
   }
@@ -77,12 +69,28 @@ const ParamInfo* find_param(const std::string& name) {
   return nullptr;
 }
 
-const ParamInfo& checked_param(const Material& m, const std::string& param) {
+const EosParameter* find_eos_param(const EosType& t, const std::string& name) {
+  for (const auto& p : t.parameters)
+    if (name == p.name) return &p;
+  return nullptr;
+}
+
+// A parameter valid for m: one of its EOS (eos) or of its other data sets (other).
+struct Param {
+  const EosParameter* eos = nullptr;
+  const ParamInfo* other = nullptr;
+  double factor() const { return eos ? eos->factor : other->factor; }
+};
+
+Param checked_param(const Material& m, const std::string& param) {
+  if (const EosParameter* p = find_eos_param(eos_type(m.eos), param)) return {p, nullptr};
   const ParamInfo* p = find_param(param);
-  if (p && group_applies(m, p->group)) return *p;
+  if (p && group_applies(m, p->group)) return {nullptr, p};
+  bool elsewhere = p != nullptr;
+  for (const auto& n : eos_names()) elsewhere = elsewhere || find_eos_param(eos_type(n), param);
   std::ostringstream msg;
   msg << "unknown parameter '" << param << "' for material '" << m.name << "'";
-  if (p) msg << " (it belongs to a data set this material does not have)";
+  if (elsewhere) msg << " (it belongs to a data set this material does not have)";
   msg << "; valid names:";
   for (const auto& n : material_parameter_names(m)) msg << ' ' << n;
   throw std::invalid_argument(msg.str());
@@ -158,7 +166,9 @@ std::vector<Material> parse_builtin_tables() {
   const CsvTable eos = parse_csv(kMaterialsCsv, "materials.csv");
   const CsvTable jc = parse_csv(kJohnsonCookCsv, "johnson_cook.csv");
 
-  const char* eos_columns[] = {"rho0", "c0", "s1", "gamma0", "b", "cv"};
+  // The table's EOS: every parameter of it with a column is read from the table, the others
+  // (theta0: 300 K for every tabulated solid) take the EOS's defaults.
+  const EosType& table_eos = eos_type("mie_gruneisen");
   const char* sg_columns[] = {"G0", "Y0", "Ymax", "beta", "n", "A", "B", "Tm0", "melt_a"};
   // johnson_cook.csv uses the bare names; the Material parameters carry a jc_ prefix.
   const char* jc_columns[] = {"A", "B", "n", "C", "m", "Tmelt", "epsdot0"};
@@ -167,20 +177,19 @@ std::vector<Material> parse_builtin_tables() {
   for (const auto& row : eos.rows) {
     Material m;
     m.name = row[0];
-    m.eos_kind = EosKind::mie_gruneisen;
-    m.theta0 = 300.0;  // reference temperature of every tabulated solid
+    m.eos = table_eos.name;
     auto get = [&](const CsvTable& t, const std::vector<std::string>& r, const std::string& col,
                    double& v) {
       const int c = t.column(col);
       if (c < 0) throw std::runtime_error("built-in material table: no column " + col);
       return parse_number(r[static_cast<std::size_t>(c)], v, m.name + "." + col);
     };
-    for (const char* col : eos_columns) {
-      double v = 0;
-      if (!get(eos, row, col, v))
-        throw std::runtime_error("built-in material table: " + m.name + " lacks EOS value " + col);
-      const ParamInfo* p = find_param(col);
-      m.*(p->member) = v * p->factor;
+    for (const EosParameter& p : table_eos.parameters) {
+      double v = p.default_value;
+      if (eos.column(p.name) >= 0 && !get(eos, row, p.name, v))
+        throw std::runtime_error("built-in material table: " + m.name + " lacks EOS value " + p.name);
+      if (std::isnan(v)) throw std::runtime_error(std::string("built-in material table: no column ") + p.name);
+      eos_parameter_value(m, p) = v * p.factor;
     }
     int n_sg = 0;
     for (const char* col : sg_columns) {
@@ -225,18 +234,9 @@ const std::vector<Material>& builtin_table() {
 
 // -----------------------------------------------------------------------------------------------
 
-double Material::reference_bulk_modulus() const {
-  if (eos_kind == EosKind::ideal_gas) {
-    // K_s = gamma P with P = (gamma - 1) rho0 cv theta0.
-    return gamma * (gamma - 1.0) * rho0 * cv * theta0;
-  }
-  return rho0 * c0 * c0;
-}
+double Material::reference_bulk_modulus() const { return eos_type(eos).reference_bulk_modulus(*this); }
 
-double Material::bulk_modulus_exponent() const {
-  if (eos_kind == EosKind::ideal_gas) return gamma;  // K = gamma P ~ rho^gamma on an isentrope
-  return 4.0 * s1 - 1.0;
-}
+double Material::bulk_modulus_exponent() const { return eos_type(eos).bulk_modulus_exponent(*this); }
 
 std::vector<Material> builtin_materials() { return builtin_table(); }
 
@@ -246,51 +246,74 @@ std::vector<std::string> builtin_material_names() {
   return names;
 }
 
-Material make_ideal_gas(const std::string& name, double gamma, double cv_J_per_kgK, double rho0_g_cm3,
-                        double theta0_K) {
-  if (!(gamma > 1.0) || !(cv_J_per_kgK > 0.0) || !(rho0_g_cm3 > 0.0) || !(theta0_K > 0.0) ||
-      !std::isfinite(gamma) || !std::isfinite(cv_J_per_kgK) || !std::isfinite(rho0_g_cm3) ||
-      !std::isfinite(theta0_K))
-    throw std::invalid_argument("make_ideal_gas(" + name +
-                                "): need gamma > 1 and positive cv, rho0, theta0");
+Material material_with_eos(const std::string& name, const std::string& eos) {
+  const EosType& type = eos_type(eos);
   Material m;
   m.name = name;
-  m.eos_kind = EosKind::ideal_gas;
-  m.gamma = gamma;
-  m.cv = cv_J_per_kgK * units::specific_heat_from_SI;
-  m.rho0 = rho0_g_cm3;
-  m.theta0 = theta0_K;
+  m.eos = type.name;
+  for (const EosParameter& p : type.parameters) eos_parameter_value(m, p) = p.default_value * p.factor;
   return m;
+}
+
+void set_eos(Material& m, const std::string& eos) {
+  const EosType& to = eos_type(eos);
+  const EosType& from = eos_type(m.eos);
+  for (const EosParameter& p : to.parameters)
+    if (!find_eos_param(from, p.name)) eos_parameter_value(m, p) = p.default_value * p.factor;
+  m.eos = to.name;
+  if (!to.solid) m.G0 = 0;
+}
+
+std::vector<std::string> missing_eos_parameters(const Material& m) {
+  std::vector<std::string> names;
+  for (const EosParameter& p : eos_type(m.eos).parameters)
+    if (std::isnan(eos_parameter_value(m, p))) names.emplace_back(p.name);
+  return names;
 }
 
 std::vector<std::string> material_parameter_names(const Material& m) {
   std::vector<std::string> names;
+  for (const auto& p : eos_type(m.eos).parameters) names.emplace_back(p.name);
   for (const auto& p : kParams)
     if (group_applies(m, p.group)) names.emplace_back(p.name);
   return names;
 }
 
+std::string material_parameter_unit(const Material& m, const std::string& param) {
+  const Param p = checked_param(m, param);
+  return p.eos ? p.eos->unit : p.other->unit;
+}
+
 void set_material_parameter(Material& m, const std::string& param, double value_in_interface_units) {
-  const ParamInfo& p = checked_param(m, param);
+  const Param p = checked_param(m, param);
   const double v = value_in_interface_units;
   if (!std::isfinite(v))
     throw std::invalid_argument("parameter " + param + " of " + m.name + " must be finite");
-  // Values the EOS divides by or takes logarithms of must stay physical.
-  const bool must_be_positive = param == "rho0" || param == "c0" || param == "cv" || param == "theta0";
-  if ((must_be_positive && !(v > 0.0)) || (param == "gamma" && !(v > 1.0)))
-    throw std::invalid_argument("parameter " + param + " of " + m.name + " out of range: " +
-                                std::to_string(v) + (param == "gamma" ? " (need > 1)" : " (need > 0)"));
+  auto out_of_range = [&](const char* need) {
+    throw std::invalid_argument("parameter " + param + " of " + m.name + " out of range: " + std::to_string(v) +
+                                " (need " + need + ")");
+  };
+  if (p.eos) {
+    // The EOS's bound: values it divides by or takes logarithms of must stay physical.
+    using Bound = EosParameter::Bound;
+    switch (p.eos->bound) {
+      case Bound::finite: break;
+      case Bound::nonnegative: if (!(v >= 0.0)) out_of_range(">= 0"); break;
+      case Bound::positive: if (!(v > 0.0)) out_of_range("> 0"); break;
+      case Bound::above_one: if (!(v > 1.0)) out_of_range("> 1"); break;
+    }
+    eos_parameter_value(m, *p.eos) = v * p.eos->factor;
+    return;
+  }
   // Strength data: a negative modulus or yield stress has no meaning (and would make the
   // deviatoric energy negative).
-  if ((param == "G0" || param == "Y0" || param == "Ymax") && !(v >= 0.0))
-    throw std::invalid_argument("parameter " + param + " of " + m.name + " out of range: " + std::to_string(v) +
-                                " (need >= 0)");
-  m.*(p.member) = v * p.factor;
+  if ((param == "G0" || param == "Y0" || param == "Ymax") && !(v >= 0.0)) out_of_range(">= 0");
+  m.*(p.other->member) = v * p.other->factor;
 }
 
 double interface_value(const Material& m, const std::string& param) {
-  const ParamInfo& p = checked_param(m, param);
-  return m.*(p.member) / p.factor;
+  const Param p = checked_param(m, param);
+  return (p.eos ? eos_parameter_value(m, *p.eos) : m.*(p.other->member)) / p.factor();
 }
 
 }  // namespace kessler

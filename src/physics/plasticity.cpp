@@ -17,13 +17,6 @@ namespace kessler {
 
 namespace {
 
-[[noreturn]] void bad_material(const Material& m, const char* model, const std::string& why) {
-  throw std::invalid_argument(std::string("yield model '") + model + "' for material '" + m.name +
-                              "': " + why);
-}
-
-bool finite_nonneg(double x) { return std::isfinite(x) && x >= 0.0; }
-
 Eigen::Matrix3d sym(const Eigen::Matrix3d& a) { return 0.5 * (a + a.transpose()); }
 
 }  // namespace
@@ -31,93 +24,45 @@ Eigen::Matrix3d sym(const Eigen::Matrix3d& a) { return 0.5 * (a + a.transpose())
 // ---------------------------------------------------------------------------------------------
 // Yield models
 
-std::vector<std::string> yield_model_names() { return {"report", "steinberg_guinan", "johnson_cook"}; }
+// The registered yield models, each defined in its src/physics/yield_NAME.cpp: to add one,
+// declare its NAME_yield_model() here and add it to the list.
+const YieldModelType& report_yield_model();
+const YieldModelType& steinberg_guinan_yield_model();
+const YieldModelType& johnson_cook_yield_model();
 
-std::unique_ptr<YieldModel> make_yield_model(const std::string& name, const Material& m,
-                                             const YieldOptions& options) {
-  if (name == "report") return std::make_unique<ReportYield>(m, options);
-  if (name == "steinberg_guinan") return std::make_unique<SteinbergGuinanYield>(m, options);
-  if (name == "johnson_cook") return std::make_unique<JohnsonCookYield>(m, options);
+namespace {
+
+const std::vector<const YieldModelType*>& registered_yield_models() {
+  static const std::vector<const YieldModelType*> types = {&report_yield_model(), &steinberg_guinan_yield_model(),
+                                                           &johnson_cook_yield_model()};
+  return types;
+}
+
+}  // namespace
+
+std::vector<std::string> yield_model_names() {
+  std::vector<std::string> names;
+  for (const YieldModelType* t : registered_yield_models()) names.emplace_back(t->name);
+  return names;
+}
+
+const YieldModelType& yield_model_type(const std::string& name) {
+  for (const YieldModelType* t : registered_yield_models())
+    if (name == t->name) return *t;
   std::ostringstream msg;
   msg << "unknown yield model '" << name << "'; known:";
   for (const auto& n : yield_model_names()) msg << ' ' << n;
   throw std::invalid_argument(msg.str());
 }
 
-ReportYield::ReportYield(const Material& m, const YieldOptions& o)
-    : Y0_(m.Y0), alpha_(o.report_alpha), beta_(o.report_beta), theta0_(m.theta0) {
-  if (!m.has_strength_data) bad_material(m, name(), "needs Y0 and Tm0 (no strength data; try johnson_cook)");
-  if (!finite_nonneg(m.Y0)) bad_material(m, name(), "Y0 must be >= 0");
-  if (!(std::isfinite(m.Tm0) && m.Tm0 > m.theta0))
-    bad_material(m, name(), "the melt temperature Tm0 must exceed theta0");
-  if (!std::isfinite(alpha_) || !std::isfinite(beta_)) bad_material(m, name(), "alpha and beta must be finite");
-  inv_range_ = 1.0 / (m.Tm0 - m.theta0);
+std::unique_ptr<YieldModel> make_yield_model(const std::string& name, const Material& m,
+                                             const YieldOptions& options) {
+  return yield_model_type(name).make(m, options);
 }
 
-double ReportYield::yield_stress(const YieldState& st) const {
-  // <alpha/J>: J <= 0 (inverted or degenerate) has no strength; J = 0 would give inf * 0.
-  if (!(st.J > 0.0)) return 0.0;
-  const double fJ = std::max(alpha_ / st.J, 0.0);
-  const double fT = std::max(1.0 - beta_ * (st.theta - theta0_) * inv_range_, 0.0);
-  return fJ * fT * Y0_;
-}
-
-SteinbergGuinanYield::SteinbergGuinanYield(const Material& m, const YieldOptions&)
-    : rho0_(m.rho0), Y0_(m.Y0), Ymax_(m.Ymax), beta_(m.sg_beta), n_(m.sg_n),
-      eps_i_(m.sg_eps_i), A_(m.sg_A), B_(m.sg_B), Tm0_(m.Tm0), a_(m.melt_a),
-      gamma0_(m.gamma0) {
-  if (!m.has_strength_data) bad_material(m, name(), "no Steinberg-Guinan data (try johnson_cook)");
-  if (!(m.rho0 > 0.0 && std::isfinite(m.rho0))) bad_material(m, name(), "rho0 must be positive");
-  if (!finite_nonneg(Y0_) || !finite_nonneg(Ymax_)) bad_material(m, name(), "Y0 and Ymax must be >= 0");
-  if (!finite_nonneg(beta_) || !finite_nonneg(n_)) bad_material(m, name(), "beta and n must be >= 0");
-  if (!finite_nonneg(eps_i_)) bad_material(m, name(), "the initial strain eps_i must be >= 0");
-  if (!(Tm0_ > 0.0 && std::isfinite(Tm0_))) bad_material(m, name(), "Tm0 must be positive");
-  if (!std::isfinite(A_) || !std::isfinite(B_) || !std::isfinite(a_) || !std::isfinite(gamma0_))
-    bad_material(m, name(), "A, B, melt_a and gamma0 must be finite");
-}
-
-double SteinbergGuinanYield::melt_temperature(double rho) const {
-  const double eta = rho / rho0_;
-  return Tm0_ * std::exp(2.0 * a_ * (1.0 - 1.0 / eta)) * std::pow(eta, 2.0 * (gamma0_ - a_ - 1.0 / 3.0));
-}
-
-double SteinbergGuinanYield::shear_modulus_ratio(double rho, double P, double theta) const {
-  const double eta = rho / rho0_;
-  return 1.0 + A_ * P / std::cbrt(eta) - B_ * (theta - 300.0);  // 300 K: the fit's reference
-}
-
-double SteinbergGuinanYield::yield_stress(const YieldState& st) const {
-  if (!(st.rho > 0.0 && std::isfinite(st.rho)))
-    throw std::domain_error("Steinberg-Guinan yield: density must be positive and finite");
-  if (st.theta >= melt_temperature(st.rho)) return 0.0;
-  const double strain = std::max(st.effective_plastic_strain + eps_i_, 0.0);
-  const double hardening = std::min(Y0_ * std::pow(1.0 + beta_ * strain, n_), Ymax_);
-  return hardening * std::max(shear_modulus_ratio(st.rho, st.P, st.theta), 0.0);
-}
-
-JohnsonCookYield::JohnsonCookYield(const Material& m, const YieldOptions&)
-    : A_(m.jc_A), B_(m.jc_B), n_(m.jc_n), C_(m.jc_C), m_(m.jc_m), Tmelt_(m.jc_Tmelt) {
-  if (!m.has_johnson_cook) bad_material(m, name(), "no Johnson-Cook data");
-  if (!finite_nonneg(A_) || !finite_nonneg(B_) || !finite_nonneg(n_) || !finite_nonneg(C_))
-    bad_material(m, name(), "A, B, n and C must be >= 0");
-  if (!(m_ > 0.0 && std::isfinite(m_))) bad_material(m, name(), "m must be positive");
-  if (!(Tmelt_ > room_temperature && std::isfinite(Tmelt_)))
-    bad_material(m, name(), "Tmelt must exceed 298 K");
-  if (!(m.jc_epsdot0 > 0.0 && std::isfinite(m.jc_epsdot0)))
-    bad_material(m, name(), "epsdot0 must be positive");
-  inv_epsdot0_ = 1.0 / m.jc_epsdot0;
-}
-
-double JohnsonCookYield::yield_stress(const YieldState& st) const {
-  const double eps = std::max(st.effective_plastic_strain, 0.0);
-  const double strain = A_ + B_ * std::pow(eps, n_);
-  // Rates below epsdot0 (and a NaN rate) take the quasi-static value: the log would go negative.
-  const double ratio = st.effective_plastic_strain_rate * inv_epsdot0_;
-  const double rate = 1.0 + C_ * (ratio > 1.0 ? std::log(ratio) : 0.0);
-  const double Tstar =
-      std::clamp((st.theta - room_temperature) / (Tmelt_ - room_temperature), 0.0, 1.0);
-  const double thermal = 1.0 - std::pow(Tstar, m_);
-  return strain * rate * thermal;
+void yield_model_error(const Material& m, const char* model, const std::string& why) {
+  throw std::invalid_argument(std::string("yield model '") + model + "' for material '" + m.name +
+                              "': " + why);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -194,27 +139,6 @@ FailureParameters report_aluminium_failure_parameters() {
   p.failure_plastic_strain = 3.0;
   p.omega = 0.1;
   return p;
-}
-
-const char* failure_mode_name(int k) {
-  static const char* const names[failure_mode_count] = {"spall", "shear", "eigenvalue", "strain", "inversion"};
-  return k >= 0 && k < failure_mode_count ? names[k] : "unknown";
-}
-
-unsigned failure_modes(const FailureParameters& p, const FailureState& st) {
-  unsigned modes = failure_none;
-  const Eigen::Matrix3d S = sym(st.deviatoric_stress);
-  if (st.P < -p.spall_pressure) modes |= failure_spall;
-  if (effective_shear_stress(S) > p.failure_shear_stress) modes |= failure_shear;
-  if (p.max_deviatoric_eigenvalue < std::numeric_limits<double>::infinity()) {
-    // Closed-form eigenvalues (ascending); the largest is accurate to ~eps |S|.
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(S, Eigen::EigenvaluesOnly);
-    if (es.eigenvalues()(2) > p.max_deviatoric_eigenvalue) modes |= failure_deviatoric_eigenvalue;
-  }
-  if (st.effective_plastic_strain > p.failure_plastic_strain) modes |= failure_plastic_strain;
-  if (st.J <= p.failure_jacobian) modes |= failure_inversion;
-  return modes;
 }
 
 void advance_damage(double& d, double& D, double omega) {

@@ -78,6 +78,7 @@ ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroMode
     // Lattice volume: an intact body's particles take their volume from the lattice, F^3 = J = 1.
     const double F = body.strength && ms.lattice ? 1.0 : equilibrium_stretch(mm, ms.pair, a, s, element_bulk);
     const auto sites = generate_sites(body.geometry, mirrors.planes(), body.strength);
+    const Shape& shape = find_shape(body.geometry.shape);
     BodyReport rep;
     rep.name = body.geometry.name;
     std::map<std::array<int, 3>, int> corner_id;  // lattice index of a corner site -> global id
@@ -95,7 +96,7 @@ ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroMode
       Eigen::Vector3d v = body.velocity;
       if (body.sine_amplitude != 0) {
         const int ax = body.sine_axis;
-        const double extent = body.geometry.shape == ShapeKind::box ? body.geometry.size[ax] : body.geometry.diameter;
+        const double extent = shape.wave_extent(body.geometry, ax);
         const double lo = body.geometry.center[ax] - 0.5 * extent;
         const double phase = pi * body.sine_waves * (x[ax] - lo) / extent;
         v[body.sine_component] += body.sine_amplitude * (body.sine_cosine ? std::cos(phase) : std::sin(phase));

@@ -18,70 +18,41 @@ constexpr double site_tolerance = 1e-9;
 // A face extent within this many cells of a whole number counts as whole (rule 2 of the header).
 constexpr double whole_cells_tolerance = 1e-6;
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(12);  // enough to show what the user typed, short for round numbers
-  s << v;
-  return s.str();
+// The registered shapes, each defined in its src/physics/shape_*.cpp: to add one, declare its
+// function here and add it to the list.
+}  // namespace
+const Shape& sphere_shape();
+const Shape& box_shape();
+const Shape& cylinder_shape();
+const Shape& hollow_sphere_shape();
+const Shape& hollow_cylinder_shape();
+namespace {
+
+const std::vector<const Shape*>& registered() {
+  static const std::vector<const Shape*> shapes = {&sphere_shape(), &box_shape(), &cylinder_shape(),
+                                                   &hollow_sphere_shape(), &hollow_cylinder_shape()};
+  return shapes;
 }
+
+std::string fmt(double v) { return shape_checks::format(v); }
 
 std::string fmt(const Eigen::Vector3d& v) {
   return "(" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + ")";
 }
 
-std::string option(const BodyGeometry& body, const char* field) {
-  return "-" + body.name + "_" + field;
-}
+std::string option(const BodyGeometry& body, const char* field) { return shape_checks::option(body, field); }
 
 [[noreturn]] void fail(const std::string& message) { throw std::invalid_argument(message); }
 
-void require_positive(const BodyGeometry& body, const char* field, double v) {
-  if (!(std::isfinite(v) && v > 0)) fail(option(body, field) + " must be > 0 (got " + fmt(v) + ")");
-}
-
-void require_inner_smaller(const BodyGeometry& body) {
-  require_positive(body, "inner_diameter", body.inner_diameter);
-  if (!(body.inner_diameter < body.diameter))
-    fail(option(body, "inner_diameter") + " (" + fmt(body.inner_diameter) + ") must be smaller than " +
-         option(body, "diameter") + " (" + fmt(body.diameter) + ")");
-}
-
-void require_axis(const BodyGeometry& body) {
-  if (!body.axis.allFinite()) fail(option(body, "axis") + " must be finite (got " + fmt(body.axis) + ")");
-  if (!(body.axis.norm() > 0)) fail(option(body, "axis") + " must be a non-zero vector");
-}
-
-bool is_cylinder(ShapeKind s) { return s == ShapeKind::cylinder || s == ShapeKind::hollow_cylinder; }
-
-// The smallest dimension the lattice must resolve: a hollow body's wall counts, not its diameter.
-double smallest_dimension(const BodyGeometry& body) {
-  const double wall = 0.5 * (body.diameter - body.inner_diameter);
-  switch (body.shape) {
-    case ShapeKind::sphere: return body.diameter;
-    case ShapeKind::hollow_sphere: return wall;
-    case ShapeKind::box: return body.size.minCoeff();
-    case ShapeKind::cylinder: return std::min(body.diameter, body.length);
-    case ShapeKind::hollow_cylinder: return std::min(wall, body.length);
-  }
-  return 0;
-}
-
 // Axis-aligned bounding box of the (valid) body.
-void bounding_box(const BodyGeometry& body, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
-  Eigen::Vector3d half;
-  if (body.shape == ShapeKind::box) {
-    half = 0.5 * body.size;
-  } else if (is_cylinder(body.shape)) {
-    // Extent of a disc of radius R normal to u along e_d is R sqrt(1 - u_d^2); the axis adds |u_d| L/2.
-    const Eigen::Vector3d u = body.axis.normalized();
-    const double r = 0.5 * body.diameter;
-    for (int d = 0; d < 3; ++d)
-      half[d] = std::abs(u[d]) * 0.5 * body.length + r * std::sqrt(std::max(0.0, 1.0 - u[d] * u[d]));
-  } else {
-    half.setConstant(0.5 * body.diameter);
-  }
+void bounding_box(const Shape& shape, const BodyGeometry& body, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+  const Eigen::Vector3d half = shape.half_extent(body);
   lo = body.center - half;
   hi = body.center + half;
+}
+
+bool inside_shape(const Shape& shape, const BodyGeometry& body, const Eigen::Vector3d& x, double margin) {
+  return shape.contains(body, x - body.center, site_tolerance * body.spacing - margin);
 }
 
 void check_planes(const std::vector<SymmetryPlane>& planes) {
@@ -120,20 +91,16 @@ void check_column(const BodyGeometry& body, const std::vector<SymmetryPlane>& pl
 }
 
 // Lattice origin, rules 1-3 of the header.
-Eigen::Vector3d lattice_origin(const BodyGeometry& body, const std::vector<SymmetryPlane>& planes) {
+Eigen::Vector3d lattice_origin(const Shape& shape, const BodyGeometry& body, const std::vector<SymmetryPlane>& planes) {
   const double a = body.spacing;
   Eigen::Vector3d origin = body.center;
   auto align_face = [&](int d, double extent) {
     const double cells = extent / a;
     if (std::abs(cells - std::round(cells)) <= whole_cells_tolerance) origin[d] = body.center[d] - 0.5 * extent;
   };
-  if (body.shape == ShapeKind::box) {
-    for (int d = 0; d < 3; ++d) align_face(d, body.size[d]);
-  } else if (is_cylinder(body.shape)) {
-    const Eigen::Vector3d u = body.axis.normalized();
-    for (int d = 0; d < 3; ++d)
-      if (std::abs(u[d]) >= 1.0 - 1e-12) align_face(d, body.length);
-  }
+  const Eigen::Vector3d faces = shape.flat_face_extent(body);
+  for (int d = 0; d < 3; ++d)
+    if (faces[d] > 0) align_face(d, faces[d]);
   // The origin on the plane itself makes the plane's corners exactly x = position (index 0),
   // with no rounding from a shift.
   // A lower plane wins over an upper one on the same axis (check_column makes them agree).
@@ -153,97 +120,82 @@ bool kept(const std::vector<SymmetryPlane>& planes, const Eigen::Vector3d& x, do
 }  // namespace
 
 std::vector<std::string> shape_names() {
-  return {"sphere", "box", "cylinder", "hollow_sphere", "hollow_cylinder"};
+  std::vector<std::string> names;
+  for (const Shape* sh : registered()) names.emplace_back(sh->name());
+  return names;
 }
 
-std::string shape_name(ShapeKind shape) { return shape_names().at(static_cast<std::size_t>(shape)); }
-
-ShapeKind parse_shape(const std::string& name) {
-  const std::vector<std::string> names = shape_names();
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return static_cast<ShapeKind>(i);
-  std::string known;
-  for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-  fail("unknown shape '" + name + "' (known shapes: " + known + ")");
+const Shape& find_shape(const std::string& name) {
+  for (const Shape* sh : registered())
+    if (name == sh->name()) return *sh;
+  fail("unknown shape '" + name + "' (known shapes: " + [] {
+    std::string known;
+    for (const std::string& n : shape_names()) known += (known.empty() ? "" : ", ") + n;
+    return known;
+  }() + ")");
 }
+
+namespace shape_checks {
+
+std::string option(const BodyGeometry& body, const char* field) { return "-" + body.name + "_" + field; }
+
+std::string format(double v) {
+  std::ostringstream s;
+  s.precision(12);  // enough to show what the user typed, short for round numbers
+  s << v;
+  return s.str();
+}
+
+void positive(const BodyGeometry& body, const char* field, double v) {
+  if (!(std::isfinite(v) && v > 0)) fail(option(body, field) + " must be > 0 (got " + format(v) + ")");
+}
+
+void inner_smaller(const BodyGeometry& body) {
+  positive(body, "inner_diameter", body.inner_diameter);
+  if (!(body.inner_diameter < body.diameter))
+    fail(option(body, "inner_diameter") + " (" + format(body.inner_diameter) + ") must be smaller than " +
+         option(body, "diameter") + " (" + format(body.diameter) + ")");
+}
+
+void axis(const BodyGeometry& body) {
+  if (!body.axis.allFinite()) fail(option(body, "axis") + " must be finite (got " + fmt(body.axis) + ")");
+  if (!(body.axis.norm() > 0)) fail(option(body, "axis") + " must be a non-zero vector");
+}
+
+}  // namespace shape_checks
 
 void validate_geometry(const BodyGeometry& body) {
-  require_positive(body, "spacing", body.spacing);
+  shape_checks::positive(body, "spacing", body.spacing);
   if (!body.center.allFinite()) fail(option(body, "center") + " must be finite (got " + fmt(body.center) + ")");
-  switch (body.shape) {
-    case ShapeKind::sphere:
-      require_positive(body, "diameter", body.diameter);
-      break;
-    case ShapeKind::hollow_sphere:
-      require_positive(body, "diameter", body.diameter);
-      require_inner_smaller(body);
-      break;
-    case ShapeKind::box:
-      if (!(body.size.allFinite() && (body.size.array() > 0).all()))
-        fail(option(body, "size") + " must have all three components > 0 (got " + fmt(body.size) + ")");
-      break;
-    case ShapeKind::cylinder:
-    case ShapeKind::hollow_cylinder:
-      require_positive(body, "diameter", body.diameter);
-      if (body.shape == ShapeKind::hollow_cylinder) require_inner_smaller(body);
-      require_positive(body, "length", body.length);
-      require_axis(body);
-      break;
-    default:
-      fail(option(body, "shape") + ": unknown shape kind " + std::to_string(static_cast<int>(body.shape)));
+  const Shape* shape = nullptr;
+  try {
+    shape = &find_shape(body.shape);
+  } catch (const std::invalid_argument& e) {
+    fail(option(body, "shape") + ": " + e.what());
   }
+  shape->validate(body);
   // The thinnest body is one cell: a plate of size a holds one layer of cubes (a strength body
   // keeps a cube whose body centre lies 3a/8 inside it).
-  const double dim = smallest_dimension(body);
+  const double dim = shape->smallest_dimension(body);
   if (!(body.spacing <= dim * (1 + 1e-12)))
     fail(option(body, "spacing") + " (" + fmt(body.spacing) + ") must not exceed the body's smallest dimension (" +
          fmt(dim) + "): the thinnest body is one cell");
 }
 
 bool inside(const BodyGeometry& body, const Eigen::Vector3d& x, double margin) {
-  const double tol = site_tolerance * body.spacing - margin;
-  const Eigen::Vector3d r = x - body.center;
-  switch (body.shape) {
-    case ShapeKind::sphere:
-    case ShapeKind::hollow_sphere: {
-      const double d = r.norm();
-      if (d > 0.5 * body.diameter + tol) return false;
-      return body.shape == ShapeKind::sphere || d >= 0.5 * body.inner_diameter - tol;
-    }
-    case ShapeKind::box:
-      return ((r.cwiseAbs() - 0.5 * body.size).array() <= tol).all();
-    case ShapeKind::cylinder:
-    case ShapeKind::hollow_cylinder: {
-      const Eigen::Vector3d u = body.axis.normalized();
-      const double t = r.dot(u);
-      if (std::abs(t) > 0.5 * body.length + tol) return false;
-      const double rho = (r - t * u).norm();
-      if (rho > 0.5 * body.diameter + tol) return false;
-      return body.shape == ShapeKind::cylinder || rho >= 0.5 * body.inner_diameter - tol;
-    }
-  }
-  return false;
+  return inside_shape(find_shape(body.shape), body, x, margin);
 }
 
-double shape_volume(const BodyGeometry& body) {
-  const double D = body.diameter, Di = body.inner_diameter;
-  switch (body.shape) {
-    case ShapeKind::sphere: return pi / 6.0 * D * D * D;
-    case ShapeKind::hollow_sphere: return pi / 6.0 * (D * D * D - Di * Di * Di);
-    case ShapeKind::box: return body.size.prod();
-    case ShapeKind::cylinder: return pi / 4.0 * D * D * body.length;
-    case ShapeKind::hollow_cylinder: return pi / 4.0 * (D * D - Di * Di) * body.length;
-  }
-  return 0;
-}
+double shape_volume(const BodyGeometry& body) { return find_shape(body.shape).volume(body); }
 
 std::size_t estimate_site_count(const BodyGeometry& body, const std::vector<SymmetryPlane>& planes) {
   validate_geometry(body);
   check_planes(planes);
+  const Shape& shape = find_shape(body.shape);
   const double a = body.spacing;
-  double n = 2.0 * shape_volume(body) / (a * a * a);
+  double n = 2.0 * shape.volume(body) / (a * a * a);
   Eigen::Vector3d lo, hi;
-  bounding_box(body, lo, hi);
+  bounding_box(shape, body, lo, hi);
   for (const SymmetryPlane& p : planes) {
     const int d = p.axis;
     const double kept_extent = p.side > 0 ? hi[d] - p.position : p.position - lo[d];
@@ -259,13 +211,14 @@ std::vector<LatticeSite> generate_sites(const BodyGeometry& body, const std::vec
                                         bool whole_cubes) {
   validate_geometry(body);
   check_planes(planes);
+  const Shape& shape = find_shape(body.shape);
   const double a = body.spacing;
   const double tol = site_tolerance * a;
-  const Eigen::Vector3d origin = lattice_origin(body, planes);
+  const Eigen::Vector3d origin = lattice_origin(shape, body, planes);
 
   // Loop only over the bounding box, already clipped by the planes.
   Eigen::Vector3d lo, hi;
-  bounding_box(body, lo, hi);
+  bounding_box(shape, body, lo, hi);
   check_column(body, planes);
   for (const SymmetryPlane& p : planes) {
     if (p.side > 0) lo[p.axis] = std::max(lo[p.axis], p.position);
@@ -304,7 +257,7 @@ std::vector<LatticeSite> generate_sites(const BodyGeometry& body, const std::vec
         for (long long i = imin[0]; i <= imax[0]; ++i) {
           const Eigen::Vector3d c = centre_of(i, j, k);
           cube[static_cast<std::size_t>(((k - imin[2] + 1) * ny + (j - imin[1] + 1)) * nx + (i - imin[0] + 1))] =
-              kept(planes, c, tol) && inside(body, c, whole_cube_margin * a);
+              kept(planes, c, tol) && inside_shape(shape, body, c, whole_cube_margin * a);
         }
   }
   auto corner_of_kept_cube = [&](long long i, long long j, long long k) {
@@ -331,8 +284,8 @@ std::vector<LatticeSite> generate_sites(const BodyGeometry& body, const std::vec
           if (cube_kept(i, j, k)) sites.push_back({centre, true, cell});
           continue;
         }
-        if (kept(planes, corner, tol) && inside(body, corner)) sites.push_back({corner, false, cell});
-        if (kept(planes, centre, tol) && inside(body, centre)) sites.push_back({centre, true, cell});
+        if (kept(planes, corner, tol) && inside_shape(shape, body, corner, 0)) sites.push_back({corner, false, cell});
+        if (kept(planes, centre, tol) && inside_shape(shape, body, centre, 0)) sites.push_back({centre, true, cell});
       }
   return sites;
 }

@@ -52,9 +52,18 @@ cases = [
     ("spacing_too_large", default + ["-plate_spacing", "5"], ["-plate_spacing", "must not exceed", "one cell"]),
     ("velocity_two_numbers", default + ["-projectile_velocity", "1,2"], ["-projectile_velocity", "three"]),
     ("unknown_material", default + ["-projectile_material", "unobtainium"],
-     ["-projectile_material", "unknown material 'unobtainium'", "al6061t6", "tungsten"]),
+     ["-projectile_material", "unknown material 'unobtainium'", "al6061t6", "tungsten",
+      "-material_unobtainium_eos mie_gruneisen|ideal_gas"]),
     ("unknown_shape", default + ["-projectile_shape", "cube"],
-     ["-projectile_shape", "unknown value 'cube'", "sphere", "hollow_cylinder"]),
+     ["-projectile_shape", "unknown value 'cube'", "sphere", "box", "cylinder", "hollow_sphere", "hollow_cylinder"]),
+    ("unknown_eos", collision + ["-material_al6061t6_eos", "nonsense"],
+     ["-material_al6061t6_eos", "unknown value 'nonsense'", "mie_gruneisen", "ideal_gas"]),
+    ("eos_without_its_parameters", collision + ["-material_al6061t6_eos", "ideal_gas"],
+     ["material 'al6061t6'", "ideal_gas EOS needs", "-material_al6061t6_gamma"]),
+    ("ideal_gas_without_cv", collision + ["-left_material", "gas", "-material_gas_eos", "ideal_gas",
+                                          "-material_gas_gamma", "1.4", "-material_gas_rho0", "0.01"],
+     ["material 'gas'", "needs -material_gas_cv"]),
+    ("eos_parameter_out_of_range", collision + ["-material_al6061t6_c0", "0"], ["-material_al6061t6_c0", "need > 0"]),
     ("misspelt_body", collision + ["-lft_spacing", "0.03"], ["-lft_spacing", "no body 'lft'"]),
     ("misspelt_body_strength", collision + ["-lft_strength", "false"], ["-lft_strength", "no body 'lft'"]),
     ("misspelt_body_velocity_sine", collision + ["-lft_velocity_sine", "1e-3,2,1"], ["-lft_velocity_sine", "no body 'lft'"]),
@@ -147,7 +156,8 @@ if os.path.isfile(os.path.join(out, "summary.json")):
 
 # Options that do nothing are said on stderr (and the run goes on).
 out, rc, stdout, stderr = run("idle_options", collision + ["-ts_max_time", "0.002", "-left_diameter", "0.1",
-                                                           "-kessler_symmetry_origin", "0,0,0", "-material_al6061t6_b", "1.5"])
+                                                           "-kessler_symmetry_origin", "0,0,0", "-material_al6061t6_b", "1.5",
+                                                           "-material_al6061t6_eos", "mie_gruneisen"])
 warnings = [l for l in stderr.splitlines() if l.startswith("kessler: warning: ")]
 for words in (["-left_diameter", "does nothing for a box", "-left_size"], ["-kessler_symmetry_origin", "without -kessler_symmetry"],
               ["-material_al6061t6_b", "does nothing"]):

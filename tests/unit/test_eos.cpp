@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "kessler/eos.hpp"
+#include "kessler/eos_ideal_gas.hpp"
+#include "kessler/eos_mie_gruneisen.hpp"
 #include "kessler/material.hpp"
 #include "kessler/units.hpp"
 
@@ -298,6 +300,125 @@ TEST(EosConsistency, MakeEosRejectsUnphysicalMaterials) {
   Material g = test_gas();
   g.gamma = 1.0;
   EXPECT_THROW(make_eos(g), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The registry
+
+// A sample material of each registered EOS: a registered EOS without one fails the tests below.
+std::vector<Material> registry_samples() { return {builtin("al6061t6"), test_gas()}; }
+
+const Material* sample_of(const std::vector<Material>& samples, const std::string& eos) {
+  for (const auto& m : samples)
+    if (m.eos == eos) return &m;
+  return nullptr;
+}
+
+TEST(EosRegistry, EveryRegisteredNameConstructs) {
+  EXPECT_EQ(eos_names(), (std::vector<std::string>{"mie_gruneisen", "ideal_gas"}));
+  const auto samples = registry_samples();
+  for (const auto& n : eos_names()) {
+    const EosType& t = eos_type(n);
+    EXPECT_EQ(t.name, n);
+    ASSERT_TRUE(t.make && t.reference_bulk_modulus && t.bulk_modulus_exponent) << n;
+    // Parameter names are distinct, and a material's parameter names begin with its EOS's.
+    for (std::size_t i = 0; i < t.parameters.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j) EXPECT_STRNE(t.parameters[i].name, t.parameters[j].name) << n;
+    const Material* m = sample_of(samples, n);
+    ASSERT_NE(m, nullptr) << "no sample material for EOS " << n;
+    const auto names = material_parameter_names(*m);
+    ASSERT_GE(names.size(), t.parameters.size());
+    for (std::size_t i = 0; i < t.parameters.size(); ++i) EXPECT_EQ(names[i], t.parameters[i].name) << n;
+    EXPECT_NO_THROW(check_eos_parameters(*m, "-material_x_")) << n;
+    const auto eos = make_eos(*m);
+    ASSERT_TRUE(eos) << n;
+    const ThermoState st = eos->evaluate(m->rho0, 0.0);
+    EXPECT_TRUE(std::isfinite(st.e) && std::isfinite(st.P) && st.cs2 > 0) << n;
+    EXPECT_NEAR(st.theta, m->theta0, 1e-12 * m->theta0) << n;  // s = 0 at (rho0, theta0)
+  }
+}
+
+TEST(EosRegistry, UnknownNameThrowsListingTheKnownNames) {
+  auto expect_lists_names = [](const std::string& what) {
+    EXPECT_NE(what.find("nonsense"), std::string::npos) << what;
+    for (const auto& n : eos_names()) EXPECT_NE(what.find(n), std::string::npos) << what;
+  };
+  try {
+    eos_type("nonsense");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    expect_lists_names(e.what());
+  }
+  Material m = builtin("al6061t6");
+  m.eos = "nonsense";
+  try {
+    make_eos(m);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    expect_lists_names(e.what());
+  }
+  EXPECT_THROW(m.reference_bulk_modulus(), std::invalid_argument);
+  EXPECT_THROW(material_with_eos("x", "nonsense"), std::invalid_argument);
+  Material al = builtin("al6061t6");
+  EXPECT_THROW(set_eos(al, "nonsense"), std::invalid_argument);
+}
+
+// Each EOS's K0 and modulus exponent are its own formulas, and K0 is rho0 cs2 at the reference
+// state for every EOS (the isentropic modulus the contact stiffness is scaled by).
+TEST(EosRegistry, ReferenceBulkModulusIsEachEosOwn) {
+  const Material al = builtin("al6061t6");
+  EXPECT_EQ(al.reference_bulk_modulus(), al.rho0 * al.c0 * al.c0);  // Mie-Gruneisen: rho0 c0^2
+  EXPECT_EQ(al.bulk_modulus_exponent(), 4.0 * al.s1 - 1.0);
+  const Material gas = test_gas();
+  const double P0 = (gas.gamma - 1.0) * gas.rho0 * gas.cv * gas.theta0;
+  EXPECT_NEAR(gas.reference_bulk_modulus(), gas.gamma * P0, 1e-14 * gas.gamma * P0);  // ideal gas: gamma P0
+  EXPECT_EQ(gas.bulk_modulus_exponent(), gas.gamma);
+  for (const Material& m : registry_samples()) {
+    const auto eos = make_eos(m);
+    const double K0 = m.reference_bulk_modulus();
+    EXPECT_EQ(K0, eos_type(m.eos).reference_bulk_modulus(m)) << m.eos;
+    EXPECT_NEAR(m.rho0 * eos->evaluate(m.rho0, 0.0).cs2, K0, 1e-9 * K0) << m.eos;
+  }
+}
+
+// Parameters: bounds with messages naming the option, defaults of a material defined from
+// scratch, a change of EOS keeping the shared parameters, and storage without a member.
+TEST(EosRegistry, ParametersBoundsDefaultsAndChangeOfEos) {
+  Material al = builtin("al6061t6");
+  al.c0 = 0.0;
+  try {
+    check_eos_parameters(al, "-material_al6061t6_");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "-material_al6061t6_c0 must be > 0 (got 0)");
+  }
+  Material gas = test_gas();
+  gas.gamma = 1.0;
+  EXPECT_THROW(check_eos_parameters(gas, "-"), std::invalid_argument);
+
+  const Material fresh = material_with_eos("gas", "ideal_gas");
+  EXPECT_EQ(fresh.eos, "ideal_gas");
+  EXPECT_EQ(fresh.theta0, 300.0);
+  EXPECT_EQ(missing_eos_parameters(fresh), (std::vector<std::string>{"rho0", "cv", "gamma"}));
+
+  Material changed = builtin("al6061t6");
+  const Material table = changed;
+  set_eos(changed, "ideal_gas");
+  EXPECT_EQ(changed.eos, "ideal_gas");
+  EXPECT_EQ(changed.rho0, table.rho0);
+  EXPECT_EQ(changed.cv, table.cv);
+  EXPECT_EQ(changed.theta0, table.theta0);
+  EXPECT_EQ(missing_eos_parameters(changed), std::vector<std::string>{"gamma"});
+  EXPECT_EQ(changed.G0, 0.0);  // a gas has no shear modulus
+  set_material_parameter(changed, "gamma", 1.4);
+  EXPECT_TRUE(missing_eos_parameters(changed).empty());
+  EXPECT_NO_THROW(make_eos(changed));
+
+  Material m;
+  const EosParameter extra{"a_tillotson", "", 2.0, nullptr, EosParameter::Bound::finite, 0.0, nullptr};
+  eos_parameter_value(m, extra) = 3.0;
+  EXPECT_EQ(m.eos_values.at("a_tillotson"), 3.0);
+  EXPECT_EQ(eos_parameter_value(static_cast<const Material&>(m), extra), 3.0);
 }
 
 }  // namespace

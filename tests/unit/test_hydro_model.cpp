@@ -33,7 +33,7 @@ BodySpec sphere(const std::string& name, double d, Eigen::Vector3d c, double a, 
                 Eigen::Vector3d v = Eigen::Vector3d::Zero()) {
   BodySpec b;
   b.geometry.name = name;
-  b.geometry.shape = ShapeKind::sphere;
+  b.geometry.shape = "sphere";
   b.geometry.diameter = d;
   b.geometry.center = c;
   b.geometry.spacing = a;
@@ -45,7 +45,7 @@ BodySpec sphere(const std::string& name, double d, Eigen::Vector3d c, double a, 
 BodySpec box(const std::string& name, Eigen::Vector3d size, Eigen::Vector3d c, double a, int material,
              Eigen::Vector3d v = Eigen::Vector3d::Zero()) {
   BodySpec b = sphere(name, 0, c, a, material, v);
-  b.geometry.shape = ShapeKind::box;
+  b.geometry.shape = "box";
   b.geometry.size = size;
   return b;
 }

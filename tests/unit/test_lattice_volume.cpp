@@ -34,7 +34,7 @@ HydroModel lattice_model(const Material& mat, MirrorImages mirrors = MirrorImage
 BodySpec block(Eigen::Vector3d size, Eigen::Vector3d centre, double a) {
   BodySpec b;
   b.geometry.name = "block";
-  b.geometry.shape = ShapeKind::box;
+  b.geometry.shape = "box";
   b.geometry.size = size;
   b.geometry.center = centre;
   b.geometry.spacing = a;
@@ -204,7 +204,7 @@ Scene impact_scene(const std::vector<SymmetryPlane>& planes, bool ball_strength 
   plate.geometry.name = "plate";
   BodySpec ball;
   ball.geometry.name = "ball";
-  ball.geometry.shape = ShapeKind::sphere;
+  ball.geometry.shape = "sphere";
   ball.geometry.diameter = 0.16;
   ball.geometry.center = Eigen::Vector3d(0, 0, 0.08 - 0.012);
   ball.geometry.spacing = 0.02;
@@ -322,7 +322,7 @@ TEST(LatticeVolume, HalfModelMatchesFullModel) {
   HydroModel half = lattice_model(builtin_material("al6061t6"), MirrorImages({{0, 0.0, 1}}));
   BodySpec ball;
   ball.geometry.name = "ball";
-  ball.geometry.shape = ShapeKind::sphere;
+  ball.geometry.shape = "sphere";
   ball.geometry.diameter = 0.2;
   ball.geometry.spacing = 0.025;
   ball.strength = true;

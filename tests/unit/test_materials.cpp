@@ -26,7 +26,7 @@ TEST(BuiltinMaterials, AllNamesPresent) {
   ASSERT_EQ(mats.size(), names.size());
   for (std::size_t i = 0; i < mats.size(); ++i) {
     EXPECT_EQ(mats[i].name, names[i]);
-    EXPECT_EQ(mats[i].eos_kind, EosKind::mie_gruneisen);
+    EXPECT_EQ(mats[i].eos, "mie_gruneisen");
     EXPECT_EQ(mats[i].theta0, 300.0);
     EXPECT_GT(mats[i].rho0, 0.0);
     EXPECT_GT(mats[i].c0, 0.0);
@@ -148,7 +148,7 @@ TEST(MaterialParameters, UnknownNameThrowsAndListsValidNames) {
 
 TEST(MaterialParameters, IdealGas) {
   Material g = make_ideal_gas("air", 1.4, 718.0, 1.2e-3, 290.0);
-  EXPECT_EQ(g.eos_kind, EosKind::ideal_gas);
+  EXPECT_EQ(g.eos, "ideal_gas");
   EXPECT_NEAR(g.cv, 718e-8, 1e-20);
   EXPECT_DOUBLE_EQ(g.rho0, 1.2e-3);
   EXPECT_DOUBLE_EQ(g.theta0, 290.0);

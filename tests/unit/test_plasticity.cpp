@@ -11,6 +11,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "kessler/element.hpp"
 #include "kessler/eos.hpp"
@@ -55,6 +56,30 @@ TEST(YieldModels, FactoryKnowsTheThreeNamesAndRefusesOthers) {
   EXPECT_THROW(make_yield_model("steinberg_guinan", steel), std::invalid_argument);
   EXPECT_NO_THROW(make_yield_model("johnson_cook", steel));
   EXPECT_THROW(make_yield_model("johnson_cook", builtin_material("tantalum")), std::invalid_argument);
+}
+
+// The registry: every registered name builds its own model, an unknown name lists the known ones.
+TEST(YieldModels, RegistryBuildsEveryNameAndListsThemForAnUnknownOne) {
+  EXPECT_EQ(yield_model_names(), (std::vector<std::string>{"report", "steinberg_guinan", "johnson_cook"}));
+  const Material cu = builtin_material("cu_ofhc");  // Steinberg-Guinan and Johnson-Cook data
+  for (const auto& n : yield_model_names()) {
+    EXPECT_STREQ(yield_model_type(n).name, n.c_str());
+    const auto Y = yield_model_type(n).make(cu, YieldOptions{});
+    ASSERT_TRUE(Y) << n;
+    EXPECT_EQ(Y->name(), n);
+    YieldState st;
+    st.rho = cu.rho0;
+    EXPECT_GT(Y->yield_stress(st), 0.0) << n;
+  }
+  try {
+    make_yield_model("von_mises", cu);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("von_mises"), std::string::npos) << m;
+    for (const auto& n : yield_model_names()) EXPECT_NE(m.find(n), std::string::npos) << m;
+  }
+  EXPECT_THROW(yield_model_type(""), std::invalid_argument);
 }
 
 TEST(YieldModels, ReportJacobianAndTemperatureFactors) {
@@ -349,6 +374,43 @@ TEST(Failure, DefaultParametersForAluminiumAndOthers) {
   big.P = -1e3;
   big.deviatoric_stress = Eigen::Vector3d(2e3, -1e3, -1e3).asDiagonal();
   EXPECT_EQ(failure_modes(FailureParameters{}, big), failure_none);
+}
+
+// The table of criteria: the order and names that history.csv and checkpoints keep, the bit of
+// each, and options that name distinct thresholds.
+TEST(Failure, CriteriaTableKeepsOrderNamesAndBits) {
+  static_assert(failure_mode_count == 5, "history.csv and checkpoints have five criteria");
+  const char* names[] = {"spall", "shear", "eigenvalue", "strain", "inversion"};
+  const unsigned bits[] = {failure_spall, failure_shear, failure_deviatoric_eigenvalue, failure_plastic_strain,
+                           failure_inversion};
+  for (int k = 0; k < failure_mode_count; ++k) {
+    EXPECT_STREQ(failure_mode_name(k), names[k]);
+    EXPECT_STREQ(failure_criteria[k].name, names[k]);
+    EXPECT_EQ(bits[k], 1u << k);
+    for (int j = 0; j < k; ++j) {
+      EXPECT_NE(failure_criteria[j].threshold, failure_criteria[k].threshold) << names[j] << " " << names[k];
+      if (failure_criteria[j].option && failure_criteria[k].option)
+        EXPECT_STRNE(failure_criteria[j].option, failure_criteria[k].option);
+    }
+  }
+  EXPECT_STREQ(failure_mode_name(failure_mode_count), "unknown");
+  EXPECT_STREQ(failure_mode_name(-1), "unknown");
+  // Each criterion's own threshold switches it: off (its threshold at the no-failure end) the
+  // state that fails it fails nothing else.
+  FailureParameters off;
+  off.failure_plastic_strain = FailureParameters::off;
+  off.failure_jacobian = -FailureParameters::off;
+  FailureState st;
+  st.P = -1.0;
+  st.deviatoric_stress = Eigen::Vector3d(2.0, -1.0, -1.0).asDiagonal();
+  st.effective_plastic_strain = 10.0;
+  st.J = -1.0;
+  EXPECT_EQ(failure_modes(off, st), failure_none);
+  for (int k = 0; k < failure_mode_count; ++k) {
+    FailureParameters p = off;
+    p.*(failure_criteria[k].threshold) = 0.0;
+    EXPECT_EQ(failure_modes(p, st), 1u << k) << names[k];
+  }
 }
 
 TEST(Failure, EachCriterionTriggersOnItsOwn) {

@@ -19,7 +19,7 @@ constexpr double pi = 3.14159265358979323846;
 BodyGeometry sphere(const std::string& name, double diameter, double a, Eigen::Vector3d center) {
   BodyGeometry b;
   b.name = name;
-  b.shape = ShapeKind::sphere;
+  b.shape = "sphere";
   b.center = center;
   b.diameter = diameter;
   b.spacing = a;
@@ -29,7 +29,7 @@ BodyGeometry sphere(const std::string& name, double diameter, double a, Eigen::V
 BodyGeometry box(const std::string& name, Eigen::Vector3d size, double a, Eigen::Vector3d center) {
   BodyGeometry b;
   b.name = name;
-  b.shape = ShapeKind::box;
+  b.shape = "box";
   b.center = center;
   b.size = size;
   b.spacing = a;
@@ -40,7 +40,7 @@ BodyGeometry cylinder(const std::string& name, double diameter, double length, E
                       Eigen::Vector3d center) {
   BodyGeometry b;
   b.name = name;
-  b.shape = ShapeKind::cylinder;
+  b.shape = "cylinder";
   b.center = center;
   b.diameter = diameter;
   b.length = length;
@@ -239,7 +239,7 @@ TEST(SceneGeometry, PlateCylinderEndsAreCornerLayers) {
 TEST(SceneGeometry, HollowShapesHaveEmptyCores) {
   const double a = 0.1;
   BodyGeometry shell = sphere("shell", 24 * a, a, Eigen::Vector3d(0.05, 0, -0.3));
-  shell.shape = ShapeKind::hollow_sphere;
+  shell.shape = "hollow_sphere";
   shell.inner_diameter = 12 * a;
   const std::vector<LatticeSite> s = generate_sites(shell, {});
   double rmin = 1e300, rmax = 0;
@@ -255,7 +255,7 @@ TEST(SceneGeometry, HollowShapesHaveEmptyCores) {
   EXPECT_NEAR(static_cast<double>(s.size()), ideal, 0.05 * ideal);
 
   BodyGeometry tube = cylinder("tube", 16 * a, 10 * a, Eigen::Vector3d(0, 1, 1), a, Eigen::Vector3d(0, 0, 0));
-  tube.shape = ShapeKind::hollow_cylinder;
+  tube.shape = "hollow_cylinder";
   tube.inner_diameter = 8 * a;
   const Eigen::Vector3d u = tube.axis.normalized();
   const std::vector<LatticeSite> t = generate_sites(tube, {});
@@ -324,7 +324,7 @@ TEST(SceneGeometry, InsideIsInclusiveWithSmallTolerance) {
   EXPECT_TRUE(inside(s, Eigen::Vector3d(1.5, 1, 1)));
   EXPECT_FALSE(inside(s, Eigen::Vector3d(1.5 + 1e-6 * a, 1, 1)));
   BodyGeometry h = s;
-  h.shape = ShapeKind::hollow_sphere;
+  h.shape = "hollow_sphere";
   h.inner_diameter = 0.5;
   EXPECT_FALSE(inside(h, Eigen::Vector3d(1, 1, 1)));
   EXPECT_TRUE(inside(h, Eigen::Vector3d(1.25, 1, 1)));
@@ -337,12 +337,12 @@ TEST(SceneGeometry, InsideIsInclusiveWithSmallTolerance) {
 TEST(SceneGeometry, VolumesAreAnalytic) {
   BodyGeometry b = sphere("s", 2.0, 0.1, Eigen::Vector3d::Zero());
   EXPECT_NEAR(shape_volume(b), 4.0 / 3.0 * pi, 1e-14);
-  b.shape = ShapeKind::hollow_sphere;
+  b.shape = "hollow_sphere";
   b.inner_diameter = 1.0;
   EXPECT_NEAR(shape_volume(b), 4.0 / 3.0 * pi * (1 - 0.125), 1e-14);
   BodyGeometry c = cylinder("c", 2.0, 3.0, Eigen::Vector3d(1, 1, 0), 0.1, Eigen::Vector3d::Zero());
   EXPECT_NEAR(shape_volume(c), 3 * pi, 1e-14);
-  c.shape = ShapeKind::hollow_cylinder;
+  c.shape = "hollow_cylinder";
   c.inner_diameter = 1.0;
   EXPECT_NEAR(shape_volume(c), 3 * pi * 0.75, 1e-14);
   EXPECT_NEAR(shape_volume(box("b", Eigen::Vector3d(1, 2, 3), 0.1, Eigen::Vector3d::Zero())), 6.0, 1e-14);
@@ -361,7 +361,7 @@ TEST(SceneGeometry, ValidationNamesTheOption) {
   expect_message(plate, "-plate_length must be > 0 (got 0)");
 
   BodyGeometry shell = sphere("shell", 1, 0.05, Eigen::Vector3d::Zero());
-  shell.shape = ShapeKind::hollow_sphere;
+  shell.shape = "hollow_sphere";
   shell.inner_diameter = 2;
   expect_message(shell, "-shell_inner_diameter (2) must be smaller than -shell_diameter (1)");
   shell.inner_diameter = 0;
@@ -389,18 +389,66 @@ TEST(SceneGeometry, ValidationNamesTheOption) {
   EXPECT_THROW(estimate_site_count(proj, {}), std::invalid_argument);
 }
 
-TEST(SceneGeometry, ParseShape) {
+// The shape registry: every name is found and is its shape's own, the fields each uses are
+// BodyGeometry fields, and an unknown name is refused with the known names listed.
+TEST(SceneGeometry, ShapeRegistry) {
+  const std::vector<std::string> known = {"sphere", "box", "cylinder", "hollow_sphere", "hollow_cylinder"};
+  EXPECT_EQ(shape_names(), known);
+  const std::vector<std::string> fields = {"diameter", "inner_diameter", "length", "axis", "size"};
   for (const std::string& n : shape_names()) {
-    EXPECT_EQ(shape_name(parse_shape(n)), n);
+    EXPECT_EQ(find_shape(n).name(), n);
+    EXPECT_FALSE(find_shape(n).fields().empty()) << n;
+    for (const std::string& f : find_shape(n).fields())
+      EXPECT_NE(std::find(fields.begin(), fields.end(), f), fields.end()) << n << " uses " << f;
   }
-  EXPECT_EQ(parse_shape("hollow_cylinder"), ShapeKind::hollow_cylinder);
+  auto expect_lists_names = [&](const std::string& m) {
+    EXPECT_NE(m.find("cube"), std::string::npos) << m;
+    for (const std::string& n : known) EXPECT_NE(m.find(n), std::string::npos) << m;
+  };
   try {
-    parse_shape("cube");
+    find_shape("cube");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    expect_lists_names(e.what());
+  }
+  // A body of an unknown shape is refused by validation, naming its option.
+  BodyGeometry b = sphere("proj", 1, 0.1, Eigen::Vector3d::Zero());
+  b.shape = "cube";
+  try {
+    validate_geometry(b);
     ADD_FAILURE() << "no exception";
   } catch (const std::invalid_argument& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("cube"), std::string::npos);
-    for (const std::string& n : shape_names()) EXPECT_NE(m.find(n), std::string::npos) << m;
+    EXPECT_EQ(m.rfind("-proj_shape: ", 0), 0u) << m;
+    expect_lists_names(m);
+  }
+  EXPECT_THROW(generate_sites(b, {}), std::invalid_argument);
+}
+
+// Every registered shape generates a lattice of its own volume (2 sites per cube) and its
+// bounding box holds every site: a shape's members agree with each other.
+TEST(SceneGeometry, EveryShapeFillsItsVolume) {
+  for (const std::string& n : shape_names()) {
+    BodyGeometry b;
+    b.name = "b";
+    b.shape = n;
+    b.center = Eigen::Vector3d(0.1, -0.2, 0.3);
+    b.diameter = 2.0;
+    b.inner_diameter = 1.0;
+    b.length = 2.5;
+    b.axis = Eigen::Vector3d(1, 1, 0);
+    b.size = Eigen::Vector3d(2, 1.5, 1);
+    b.spacing = 0.05;
+    ASSERT_NO_THROW(validate_geometry(b)) << n;
+    const auto sites = generate_sites(b, {});
+    const double a = b.spacing;
+    const double ideal = 2.0 * shape_volume(b) / (a * a * a);
+    EXPECT_NEAR(static_cast<double>(sites.size()), ideal, 0.08 * ideal) << n;  // plus the surface layer
+    const Eigen::Vector3d half = find_shape(n).half_extent(b);
+    for (const auto& s : sites) {
+      EXPECT_TRUE(inside(b, s.position)) << n;
+      EXPECT_TRUE((((s.position - b.center).cwiseAbs() - half).array() <= 1e-9 * a).all()) << n;
+    }
   }
 }
 

@@ -50,7 +50,7 @@ double hourglass_measure(const ParticleSet& set, const ParticleSet& reference) {
 BodySpec strength_block() {
   BodySpec block;
   block.geometry.name = "block";
-  block.geometry.shape = ShapeKind::box;
+  block.geometry.shape = "box";
   block.geometry.size = Eigen::Vector3d(0.1, 0.1, 0.1);
   block.geometry.spacing = 0.025;
   block.strength = true;

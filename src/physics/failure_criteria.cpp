@@ -1,0 +1,42 @@
+// The failure criteria of failure_criteria (plasticity.hpp, method.md §5) and the mask of those
+// that hold.
+#include <Eigen/Eigenvalues>
+#include <limits>
+
+#include "kessler/plasticity.hpp"
+
+namespace kessler {
+
+bool spall_failure(double spall_pressure, const FailureState& st, const Eigen::Matrix3d&) {
+  return st.P < -spall_pressure;
+}
+
+bool shear_failure(double shear_stress, const FailureState&, const Eigen::Matrix3d& S) {
+  return effective_shear_stress(S) > shear_stress;
+}
+
+bool eigenvalue_failure(double max_eigenvalue, const FailureState&, const Eigen::Matrix3d& S) {
+  if (!(max_eigenvalue < std::numeric_limits<double>::infinity())) return false;
+  // Closed-form eigenvalues (ascending); the largest is accurate to ~eps |S|.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(S, Eigen::EigenvaluesOnly);
+  return es.eigenvalues()(2) > max_eigenvalue;
+}
+
+bool plastic_strain_failure(double plastic_strain, const FailureState& st, const Eigen::Matrix3d&) {
+  return st.effective_plastic_strain > plastic_strain;
+}
+
+bool inversion_failure(double jacobian, const FailureState& st, const Eigen::Matrix3d&) { return st.J <= jacobian; }
+
+const char* failure_mode_name(int k) { return k >= 0 && k < failure_mode_count ? failure_criteria[k].name : "unknown"; }
+
+unsigned failure_modes(const FailureParameters& p, const FailureState& st) {
+  unsigned modes = failure_none;
+  const Eigen::Matrix3d S = 0.5 * (st.deviatoric_stress + st.deviatoric_stress.transpose());
+  for (int k = 0; k < failure_mode_count; ++k)
+    if (failure_criteria[k].holds(p.*(failure_criteria[k].threshold), st, S)) modes |= 1u << k;
+  return modes;
+}
+
+}  // namespace kessler

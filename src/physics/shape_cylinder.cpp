@@ -1,0 +1,93 @@
+// Shapes "cylinder" (diameter, length, axis) and "hollow_cylinder" (the same and inner_diameter):
+// a circular cylinder of the given length along axis (any direction), centred on the body's center.
+#include <algorithm>
+#include <cmath>
+
+#include "kessler/scene_geometry.hpp"
+
+namespace kessler {
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+class Cylinder : public Shape {
+ public:
+  const char* name() const override { return "cylinder"; }
+  std::vector<std::string> fields() const override { return {"diameter", "length", "axis"}; }
+  void validate(const BodyGeometry& body) const override {
+    shape_checks::positive(body, "diameter", body.diameter);
+    check_inner(body);
+    shape_checks::positive(body, "length", body.length);
+    shape_checks::axis(body);
+  }
+  double smallest_dimension(const BodyGeometry& body) const override { return std::min(body.diameter, body.length); }
+  Eigen::Vector3d half_extent(const BodyGeometry& body) const override {
+    // Extent of a disc of radius R normal to u along e_d is R sqrt(1 - u_d^2); the axis adds |u_d| L/2.
+    const Eigen::Vector3d u = body.axis.normalized();
+    const double r = 0.5 * body.diameter;
+    Eigen::Vector3d half;
+    for (int d = 0; d < 3; ++d)
+      half[d] = std::abs(u[d]) * 0.5 * body.length + r * std::sqrt(std::max(0.0, 1.0 - u[d] * u[d]));
+    return half;
+  }
+  bool contains(const BodyGeometry& body, const Eigen::Vector3d& r, double tol) const override {
+    const Eigen::Vector3d u = body.axis.normalized();
+    const double t = r.dot(u);
+    if (std::abs(t) > 0.5 * body.length + tol) return false;
+    const double rho = (r - t * u).norm();
+    if (rho > 0.5 * body.diameter + tol) return false;
+    return inside_inner(body, rho, tol);
+  }
+  double volume(const BodyGeometry& body) const override {
+    const double D = body.diameter;
+    return pi / 4.0 * D * D * body.length;
+  }
+  // The end faces, when the axis is a global axis.
+  Eigen::Vector3d flat_face_extent(const BodyGeometry& body) const override {
+    const Eigen::Vector3d u = body.axis.normalized();
+    Eigen::Vector3d faces = Eigen::Vector3d::Zero();
+    for (int d = 0; d < 3; ++d)
+      if (std::abs(u[d]) >= 1.0 - 1e-12) faces[d] = body.length;
+    return faces;
+  }
+  // The diameter along every axis, the cylinder's own included.
+  double wave_extent(const BodyGeometry& body, int) const override { return body.diameter; }
+
+ protected:
+  virtual void check_inner(const BodyGeometry&) const {}
+  virtual bool inside_inner(const BodyGeometry&, double, double) const { return true; }
+};
+
+class HollowCylinder final : public Cylinder {
+ public:
+  const char* name() const override { return "hollow_cylinder"; }
+  std::vector<std::string> fields() const override { return {"diameter", "inner_diameter", "length", "axis"}; }
+  double smallest_dimension(const BodyGeometry& body) const override {
+    return std::min(0.5 * (body.diameter - body.inner_diameter), body.length);  // the wall or the length
+  }
+  double volume(const BodyGeometry& body) const override {
+    const double D = body.diameter, Di = body.inner_diameter;
+    return pi / 4.0 * (D * D - Di * Di) * body.length;
+  }
+
+ protected:
+  void check_inner(const BodyGeometry& body) const override { shape_checks::inner_smaller(body); }
+  bool inside_inner(const BodyGeometry& body, double rho, double tol) const override {
+    return rho >= 0.5 * body.inner_diameter - tol;
+  }
+};
+
+}  // namespace
+
+const Shape& cylinder_shape() {
+  static const Cylinder shape;
+  return shape;
+}
+
+const Shape& hollow_cylinder_shape() {
+  static const HollowCylinder shape;
+  return shape;
+}
+
+}  // namespace kessler
