@@ -48,7 +48,8 @@ std::vector<std::string> builtin_material_names();
 // The built-in material of that name; throws std::invalid_argument listing the known names.
 Material builtin_material(const std::string& name);
 
-// An ideal gas (u = cv theta, P = (gamma - 1) rho u) with entropy zero at (rho0, theta0).
+// An ideal gas (u = cv theta, P = (gamma - 1) rho u) with entropy zero at (rho0, theta0); defined
+// with the EOS in eos_ideal_gas.cpp.
 // Interface units: cv in J/(kg K), rho0 in g/cm^3, theta0 in K.
 Material make_ideal_gas(const std::string& name, double gamma, double cv_J_per_kgK, double rho0_g_cm3,
                         double theta0_K = 300);

@@ -2,6 +2,7 @@
 // that hold.
 #include <Eigen/Eigenvalues>
 #include <limits>
+#include <utility>
 
 #include "kessler/plasticity.hpp"
 
@@ -31,12 +32,22 @@ bool inversion_failure(double jacobian, const FailureState& st, const Eigen::Mat
 
 const char* failure_mode_name(int k) { return k >= 0 && k < failure_mode_count ? failure_criteria[k].name : "unknown"; }
 
+namespace {
+
+// Every criterion of the table, each called through its constant entry (direct calls the
+// compiler inlines: this runs per element per step).
+template <std::size_t... K>
+unsigned modes_of(const FailureParameters& p, const FailureState& st, const Eigen::Matrix3d& S,
+                  std::index_sequence<K...>) {
+  return (failure_none | ... |
+          (failure_criteria[K].holds(p.*(failure_criteria[K].threshold), st, S) ? 1u << K : 0u));
+}
+
+}  // namespace
+
 unsigned failure_modes(const FailureParameters& p, const FailureState& st) {
-  unsigned modes = failure_none;
   const Eigen::Matrix3d S = 0.5 * (st.deviatoric_stress + st.deviatoric_stress.transpose());
-  for (int k = 0; k < failure_mode_count; ++k)
-    if (failure_criteria[k].holds(p.*(failure_criteria[k].threshold), st, S)) modes |= 1u << k;
-  return modes;
+  return modes_of(p, st, S, std::make_index_sequence<failure_mode_count>{});
 }
 
 }  // namespace kessler

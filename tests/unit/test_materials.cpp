@@ -146,6 +146,22 @@ TEST(MaterialParameters, UnknownNameThrowsAndListsValidNames) {
   EXPECT_THROW(set_material_parameter(m, "c0", 0.0), std::invalid_argument);
 }
 
+// Units come from the data set a parameter belongs to: the EOS's descriptor or the strength tables.
+TEST(MaterialParameters, UnitsOfEachDataSet) {
+  const Material al = builtin("al6061t6");
+  EXPECT_EQ(material_parameter_unit(al, "rho0"), "g/cm^3");
+  EXPECT_EQ(material_parameter_unit(al, "c0"), "km/s");
+  EXPECT_EQ(material_parameter_unit(al, "cv"), "J/(kg K)");
+  EXPECT_EQ(material_parameter_unit(al, "s1"), "");
+  EXPECT_EQ(material_parameter_unit(al, "G0"), "GPa");
+  EXPECT_EQ(material_parameter_unit(al, "A"), "1/GPa");
+  EXPECT_EQ(material_parameter_unit(al, "jc_epsdot0"), "1/s");
+  const Material air = g_air();
+  EXPECT_EQ(material_parameter_unit(air, "gamma"), "");
+  EXPECT_EQ(material_parameter_unit(air, "theta0"), "K");
+  EXPECT_THROW(material_parameter_unit(air, "c0"), std::invalid_argument);
+}
+
 TEST(MaterialParameters, IdealGas) {
   Material g = make_ideal_gas("air", 1.4, 718.0, 1.2e-3, 290.0);
   EXPECT_EQ(g.eos, "ideal_gas");
