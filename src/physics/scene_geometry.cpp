@@ -9,6 +9,14 @@
 
 namespace kessler {
 
+// The registered shapes, each defined in its src/physics/shape_*.cpp: to add one, declare its
+// function here and add it to the list in registered().
+const Shape& sphere_shape();
+const Shape& box_shape();
+const Shape& cylinder_shape();
+const Shape& hollow_sphere_shape();
+const Shape& hollow_cylinder_shape();
+
 namespace {
 
 constexpr double pi = 3.14159265358979323846;
@@ -17,16 +25,6 @@ constexpr double pi = 3.14159265358979323846;
 constexpr double site_tolerance = 1e-9;
 // A face extent within this many cells of a whole number counts as whole (rule 2 of the header).
 constexpr double whole_cells_tolerance = 1e-6;
-
-// The registered shapes, each defined in its src/physics/shape_*.cpp: to add one, declare its
-// function here and add it to the list.
-}  // namespace
-const Shape& sphere_shape();
-const Shape& box_shape();
-const Shape& cylinder_shape();
-const Shape& hollow_sphere_shape();
-const Shape& hollow_cylinder_shape();
-namespace {
 
 const std::vector<const Shape*>& registered() {
   static const std::vector<const Shape*> shapes = {&sphere_shape(), &box_shape(), &cylinder_shape(),
@@ -128,11 +126,9 @@ std::vector<std::string> shape_names() {
 const Shape& find_shape(const std::string& name) {
   for (const Shape* sh : registered())
     if (name == sh->name()) return *sh;
-  fail("unknown shape '" + name + "' (known shapes: " + [] {
-    std::string known;
-    for (const std::string& n : shape_names()) known += (known.empty() ? "" : ", ") + n;
-    return known;
-  }() + ")");
+  std::string known;
+  for (const std::string& n : shape_names()) known += (known.empty() ? "" : ", ") + n;
+  fail("unknown shape '" + name + "' (known shapes: " + known + ")");
 }
 
 namespace shape_checks {
