@@ -215,7 +215,7 @@ PetscErrorCode WriteCheckpoint(AppCtx* ctx, double time, long step);
 PetscErrorCode ReadRestart(AppCtx* ctx, ParticleSet* particles);        // throws InputError
 PetscErrorCode ResumeFromRestart(AppCtx* ctx);                         // after the TS exists
 bool RestoreDecomposition(AppCtx* ctx);  // the saved cells' owners, if saved on as many ranks
-std::vector<std::string> HistoryColumns();                             // of history.csv, in RecordHistory's order
+std::vector<std::string> HistoryColumns();  // of history.csv: the names of history_record() (run_records.hpp)
 PetscErrorCode RecordHistory(AppCtx* ctx, double time, long step, double dt);
 double EnergyScale(const AppCtx* ctx);  // the initial kinetic energy, or |initial total| at rest
 const char* EnergyScaleName(const AppCtx* ctx);  // "kinetic energy" or "total energy", as EnergyScale

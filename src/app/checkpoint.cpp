@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "kessler/app.hpp"
+#include "kessler/run_records.hpp"
 
 namespace kessler {
 
@@ -202,49 +203,14 @@ PetscErrorCode WriteCheckpoint(AppCtx* ctx, double time, long step) {
                {"scene_options", scene_options_text(ctx->config.scene_options)},
                {"failure_modes", failure_mode_names()}};
   PetscCall(PetscFree(all_options));
-  const EnergyBalance& b0 = ctx->initial;
-  c.numbers = {{"time_us", time},
-               {"step", static_cast<double>(step)},
-               {"next_dt", ctx->next_dt},
-               {"next_output_us", ctx->next_output},
-               {"output_interval_us", ctx->config.output_interval},
-               {"next_checkpoint_us", ctx->next_checkpoint},
-               {"checkpoint_interval_us", ctx->config.checkpoint_interval},
-               {"removed_energy", ctx->removed_energy},
-               {"plastic_work", ctx->plastic_work},
-               {"damage_energy", ctx->damage_energy},
-               {"eroded_elements", static_cast<double>(ctx->eroded_elements)},
-               {"last_total", ctx->last_total},
-               {"max_energy_error", ctx->max_energy_error},
-               {"last_entropy", ctx->last_entropy},
-               {"entropy_decreased", ctx->entropy_decreased ? 1.0 : 0.0},
-               {"particle_steps", ctx->particle_steps},
-               {"rhs_evaluations", static_cast<double>(ctx->rhs_evaluations)},
-               {"step_ratio_sum", ctx->step_record.ratio_sum},
-               {"step_ratio_min", ctx->step_record.ratio_min},
-               {"step_ratio_steps", static_cast<double>(ctx->step_record.steps)},
-               {"initial_kinetic", b0.kinetic},
-               {"initial_internal", b0.internal},
-               {"initial_contact", b0.contact},
-               {"initial_elastic", b0.elastic},
-               {"initial_entropy", b0.entropy},
-               {"initial_mass", b0.mass},
-               {"initial_px", b0.momentum[0]},
-               {"initial_py", b0.momentum[1]},
-               {"initial_pz", b0.momentum[2]},
-               {"initial_particles", static_cast<double>(b0.particles)},
-               {"initial_elements", static_cast<double>(b0.elements)}};
-  for (int k = 0; k < step_mode_count; ++k)
-    c.numbers.emplace_back(std::string("steps_limited_by_") + step_mode_name(static_cast<StepMode>(k)),
-                           static_cast<double>(ctx->step_record.limited[k]));
-  // The decomposition, for a restart on as many ranks.
+  c.strings.emplace_back(kLayoutEntry, join(checkpoint_layout(), ","));
+  SavePoint at;
+  at.ctx = ctx;
+  at.time = time;
+  at.step = step;
+  c.numbers = record_entries(save_point_record(), at);
+  save_records(*ctx, &c);  // the run's bookkeeping, the initial balance, the failure counts
   const Halo& halo = ctx->halo;
-  c.numbers.insert(c.numbers.end(), {{"ranks", static_cast<double>(halo.size)},
-                                     {"cell_size", halo.cell_size},
-                                     {"cell_origin_x", halo.origin[0]},
-                                     {"cell_origin_y", halo.origin[1]},
-                                     {"cell_origin_z", halo.origin[2]},
-                                     {"balanced_step", static_cast<double>(halo.balanced_step)}});
   std::vector<long long> cells;
   for (const auto& [key, owner] : halo.cell_owner) cells.insert(cells.end(), {key, owner});
   c.arrays.push_back(integer_array("cell_owners", 2, std::move(cells)));
@@ -260,9 +226,6 @@ PetscErrorCode WriteCheckpoint(AppCtx* ctx, double time, long step) {
   std::vector<long long> grace;
   for (const auto& g : ctx->model->grace_pairs()) grace.insert(grace.end(), g.begin(), g.end());
   c.arrays.push_back(integer_array("grace_pairs", 3, std::move(grace)));
-  std::vector<long long> failed;
-  for (const auto& body : ctx->failed) failed.insert(failed.end(), body.begin(), body.end());
-  c.arrays.push_back(integer_array("failed", failure_mode_count, std::move(failed)));
   c.arrays.push_back(real_array("list_positions", 3, std::move(list_xyz)));
   c.arrays.push_back(real_array("list_radii", 1, std::move(list_h)));
 
@@ -302,6 +265,8 @@ PetscErrorCode ReadRestart(AppCtx* ctx, ParticleSet* particles) {
     mismatch("materials", c->string("materials"), material_names(*ctx->model));
     mismatch("failure criteria", c->string("failure_modes"), failure_mode_names());
     check_scene_options(path, c->string("scene_options"), cfg.scene_options);
+    // Every entry this kessler reads, and no other: nothing below reads past what the file holds.
+    check_checkpoint_layout(*c, path);
     const CheckpointArray& st = c->particle_field("state");
     const CheckpointArray& corners = c->particle_field("corners");
     if (st.integer || st.components != static_cast<std::size_t>(state::block) || corners.components != 8)
@@ -332,13 +297,6 @@ PetscErrorCode ReadRestart(AppCtx* ctx, ParticleSet* particles) {
     ints("corners", p.corners, -1);
     if (p.mass.size() != n || p.h0.size() != n)
       throw InputError("-kessler_restart " + path + ": the particle fields disagree in length");
-    // Present before anything is written (ResumeFromRestart reads them).
-    c->array("grace_pairs");
-    if (c->array("failed").components != static_cast<std::size_t>(failure_mode_count))
-      throw InputError("-kessler_restart " + path + ": the failure counts have " + std::to_string(c->array("failed").components) +
-                       " columns, this kessler has " + std::to_string(failure_mode_count) + " criteria");
-    c->array("list_positions");
-    c->array("list_radii");
   } catch (const InputError&) {
     throw;
   } catch (const std::runtime_error& e) {
@@ -374,44 +332,10 @@ PetscErrorCode ResumeFromRestart(AppCtx* ctx) {
                                : t + ctx->config.checkpoint_interval;
   else
     ctx->next_checkpoint = std::numeric_limits<double>::infinity();
-  ctx->removed_energy = c.number("removed_energy");
-  ctx->plastic_work = c.number("plastic_work");
-  ctx->damage_energy = c.number("damage_energy");
-  ctx->eroded_elements = static_cast<long>(c.number("eroded_elements"));
-  ctx->last_total = c.number("last_total");
-  ctx->max_energy_error = c.number("max_energy_error");
-  ctx->last_entropy = c.number("last_entropy");
-  ctx->entropy_decreased = c.number("entropy_decreased") != 0;
-  ctx->particle_steps = c.number("particle_steps");
-  ctx->rhs_evaluations = static_cast<long>(c.number("rhs_evaluations"));
-  {
-    StepRecord& sr = ctx->step_record;
-    sr.ratio_sum = c.number("step_ratio_sum");
-    sr.ratio_min = c.number("step_ratio_min");
-    sr.steps = static_cast<long>(c.number("step_ratio_steps"));
-    for (int k = 0; k < step_mode_count; ++k)
-      sr.limited[k] = static_cast<long>(c.number(std::string("steps_limited_by_") + step_mode_name(static_cast<StepMode>(k))));
-  }
+  restore_records(c, ctx);
   ctx->timers.start_time = t;
   ctx->timers.start_step = step;
   ctx->timers.start_particle_steps = ctx->particle_steps;
-  EnergyBalance& b0 = ctx->initial;
-  b0.kinetic = c.number("initial_kinetic");
-  b0.internal = c.number("initial_internal");
-  b0.contact = c.number("initial_contact");
-  b0.elastic = c.number("initial_elastic");
-  b0.entropy = c.number("initial_entropy");
-  b0.mass = c.number("initial_mass");
-  b0.momentum[0] = c.number("initial_px");
-  b0.momentum[1] = c.number("initial_py");
-  b0.momentum[2] = c.number("initial_pz");
-  b0.particles = static_cast<std::size_t>(c.number("initial_particles"));
-  b0.elements = static_cast<std::size_t>(c.number("initial_elements"));
-  const CheckpointArray& failed = c.array("failed");
-  ctx->failed.assign(failed.rows(), {});
-  for (std::size_t b = 0; b < failed.rows(); ++b)
-    for (int k = 0; k < failure_mode_count; ++k)
-      ctx->failed[b][k] = static_cast<std::size_t>(failed.integers[b * failure_mode_count + k]);
   const CheckpointArray& saved_grace = c.array("grace_pairs");
   std::vector<std::array<int, 3>> grace(saved_grace.rows());
   for (std::size_t k = 0; k < grace.size(); ++k)

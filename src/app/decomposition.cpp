@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "kessler/app.hpp"
+#include "kessler/run_records.hpp"
 
 namespace kessler {
 
@@ -215,17 +216,7 @@ PetscErrorCode GlobalBalance(AppCtx* ctx, const PetscScalar* u, EnergyBalance* b
   double* x;
   PetscCall(ModelState(ctx, u, &v, &x));
   *b = ctx->model->balance(*v, x);
-  if (ctx->halo.active) {
-    double sums[11] = {b->kinetic, b->internal, b->contact, b->elastic, b->entropy, b->mass,
-                       b->momentum[0], b->momentum[1], b->momentum[2], static_cast<double>(b->particles),
-                       static_cast<double>(b->elements)};
-    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sums, 11, MPI_DOUBLE, MPI_SUM, ctx->comm));
-    b->kinetic = sums[0], b->internal = sums[1], b->contact = sums[2], b->elastic = sums[3], b->entropy = sums[4];
-    b->mass = sums[5];
-    for (int d = 0; d < 3; ++d) b->momentum[d] = sums[6 + d];
-    b->particles = static_cast<std::size_t>(sums[9]);
-    b->elements = static_cast<std::size_t>(sums[10]);
-  }
+  if (ctx->halo.active) PetscCallMPI(reduce_record(ctx->comm, balance_record(), *b));
   PetscFunctionReturn(0);
 }
 

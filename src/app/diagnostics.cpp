@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "kessler/app.hpp"
+#include "kessler/run_records.hpp"
 #include "kessler/units.hpp"
 
 namespace kessler {
@@ -108,21 +109,14 @@ static PetscErrorCode RecordHistoryUnlogged(AppCtx* ctx, double time, long step,
     ctx->entropy_decreased = true;
   }
   ctx->last_entropy = b.entropy;
-  using namespace units;
-  std::vector<double> row{time, static_cast<double>(step), dt, static_cast<double>(b.particles),
-                        b.kinetic * energy_to_J, b.internal * energy_to_J, b.contact * energy_to_J,
-                        b.elastic * energy_to_J, b.total() * energy_to_J, ctx->removed_energy * energy_to_J, error * energy_to_J,
-                        b.momentum[0] * momentum_to_SI, b.momentum[1] * momentum_to_SI,
-                        b.momentum[2] * momentum_to_SI, b.entropy * entropy_to_J_per_K, b.mass,
-                        static_cast<double>(b.elements), ctx->plastic_work * energy_to_J,
-                        ctx->damage_energy * energy_to_J, static_cast<double>(ctx->eroded_elements),
-                        static_cast<double>(ctx->model->grace_count())};
-  for (int k = 0; k < failure_mode_count; ++k) {
-    std::size_t n = 0;
-    for (const auto& body : ctx->failed) n += body[k];
-    row.push_back(static_cast<double>(n));
-  }
-  ctx->history->append(row);
+  HistoryLine line;
+  line.ctx = ctx;
+  line.time = time;
+  line.step = step;
+  line.dt = dt;
+  line.balance = b;
+  line.energy_error = error;
+  ctx->history->append(record_values(history_record(), line));
   PetscFunctionReturn(0);
 }
 
@@ -134,14 +128,7 @@ PetscErrorCode WriteParticleFrame(AppCtx* ctx, double time, long step) {
   PetscFunctionReturn(0);
 }
 
-std::vector<std::string> HistoryColumns() {
-  std::vector<std::string> c{"time_us", "step", "dt_us", "particles", "kinetic_J", "internal_J", "contact_J",
-                             "elastic_J", "total_J", "removed_J", "energy_error_J", "px", "py", "pz", "entropy_J_per_K",
-                             "mass_g", "elements", "plastic_work_J", "damage_J", "eroded", "grace_pairs"};
-  // Elements that have begun to fail, by the criterion that held (one element may count twice).
-  for (int k = 0; k < failure_mode_count; ++k) c.push_back(std::string("failed_") + failure_mode_name(k));
-  return c;
-}
+std::vector<std::string> HistoryColumns() { return record_names(history_record()); }
 
 PetscErrorCode RecordHistory(AppCtx* ctx, double time, long step, double dt) {
   PetscFunctionBeginUser;
@@ -203,54 +190,30 @@ PetscErrorCode WriteSummary(AppCtx* ctx, double time, long step) {
   PetscInt n;
   PetscCall(LocalParticleCount(ctx, &n));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &n, 1, MPIU_INT, MPI_SUM, ctx->comm));
-  // Which criteria failed the elements of each body: "failed_<body>_<criterion>", and a line per
-  // body that has failures.
-  std::vector<std::pair<std::string, double>> failures;
-  for (std::size_t b = 0; b < ctx->config.body_names.size(); ++b) {
+  // A line per body that has failures, by criterion (summary.json has them all).
+  for (std::size_t b = 0; b < ctx->config.body_names.size() && b < ctx->failed.size(); ++b) {
     std::ostringstream line;
-    for (int k = 0; k < failure_mode_count; ++k) {
-      const std::size_t count = b < ctx->failed.size() ? ctx->failed[b][k] : 0;
-      failures.emplace_back("failed_" + ctx->config.body_names[b] + "_" + failure_mode_name(k), static_cast<double>(count));
-      if (count) line << (line.tellp() > 0 ? ", " : "") << failure_mode_name(k) << " " << count;
-    }
+    for (int k = 0; k < failure_mode_count; ++k)
+      if (ctx->failed[b][k]) line << (line.tellp() > 0 ? ", " : "") << failure_mode_name(k) << " " << ctx->failed[b][k];
     if (line.tellp() > 0)
       PetscCall(PetscPrintf(ctx->comm, "kessler: elements of %s that began to fail, by criterion: %s\n",
                             ctx->config.body_names[b].c_str(), line.str().c_str()));
   }
-  std::vector<std::pair<std::string, double>> numbers{{"wall_time_s", wall},
-                      {"time_us", time},
-                      {"steps", static_cast<double>(step)},
-                      {"particles", static_cast<double>(n)},
-                      {"rhs_evaluations", static_cast<double>(ctx->rhs_evaluations)},
-                      {"particle_steps_per_s", wall > 0 ? (ctx->particle_steps - ctx->timers.start_particle_steps) / wall : 0.0},
-                      {"initial_total_J", ctx->initial.total() * units::energy_to_J},
-                      {"initial_kinetic_J", ctx->initial.kinetic * units::energy_to_J},
-                      {"removed_J", ctx->removed_energy * units::energy_to_J},
-                      {"energy_error_J", final_error * units::energy_to_J},
-                      {"energy_error_relative", scale > 0 ? final_error / scale : 0.0},
-                      {"max_energy_error_relative", scale > 0 ? ctx->max_energy_error / scale : 0.0},
-                      {"entropy_decreased", ctx->entropy_decreased ? 1.0 : 0.0},
-                      {"energy_error_limit", ctx->config.energy_error_limit},
-                      {"energy_error_limit_exceeded", ctx->energy_limit_exceeded ? 1.0 : 0.0},
-                      {"exit_status", static_cast<double>(ctx->exit_status)},
-                      {"ranks", static_cast<double>(ctx->halo.size)},
-                      {"halo_builds", static_cast<double>(ctx->halo.builds)},
-                      {"repartitions", static_cast<double>(ctx->halo.balances)},
-                      {"migrated_particles", ctx->halo.migrated}};
-  // The stable step: its mean and smallest ratio to the acoustic crossing, and how many steps
-  // each mode set.
-  const StepRecord& sr = ctx->step_record;
-  numbers.push_back({"dt_over_acoustic_mean", sr.mean()});
-  numbers.push_back({"dt_over_acoustic_min", sr.steps > 0 ? sr.ratio_min : 0.0});
-  numbers.push_back({"steps_per_us", time > ctx->timers.start_time ? (step - ctx->timers.start_step) / (time - ctx->timers.start_time) : 0.0});
-  for (int k = 0; k < step_mode_count; ++k)
-    numbers.push_back({std::string("steps_limited_by_") + step_mode_name(static_cast<StepMode>(k)), static_cast<double>(sr.limited[k])});
-  numbers.insert(numbers.end(), failures.begin(), failures.end());
+  SummaryInput in;
+  in.ctx = ctx;
+  in.time = time;
+  in.step = step;
+  in.wall = wall;
+  in.particles = static_cast<double>(n);
+  in.energy_scale = scale;
+  in.energy_error = final_error;
+  const auto numbers = record_entries(summary_record(ctx->config.body_names), in);
   write_summary_json(ctx->comm, ctx->config.output_dir + "/" + kSummaryFileName, numbers,
                      {{"ts_type", scheme}, {"output_dir", ctx->config.output_dir}});
   PetscCall(PetscPrintf(ctx->comm, "kessler: done: t = %g us, %ld steps, wall %.2f s, energy error %.3e of the initial %s\n",
                         time, step, wall, scale > 0 ? final_error / scale : 0.0,
                         EnergyScaleName(ctx)));
+  const StepRecord& sr = ctx->step_record;
   if (sr.steps > 0) {
     std::ostringstream modes;
     for (int k = 0; k < step_mode_count; ++k)

@@ -924,9 +924,10 @@ Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path) {
   if (format != kCheckpointFormat)
     throw std::runtime_error("file " + path + " is HDF5 but not a kessler checkpoint (no format \"" +
                              std::string(kCheckpointFormat) + "\" attribute)");
-  if (version != kCheckpointVersion)
-    throw std::runtime_error("checkpoint " + path + " has version " + std::to_string(version) + "; this kessler reads version " +
-                             std::to_string(kCheckpointVersion));
+  if (version < kOldestCheckpointVersion || version > kCheckpointVersion)
+    throw std::runtime_error("checkpoint " + path + " has version " + std::to_string(version) + "; this kessler reads versions " +
+                             std::to_string(kOldestCheckpointVersion) + " to " + std::to_string(kCheckpointVersion));
+  c.version = static_cast<int>(version);
   const htri_t has = H5Lexists(h5.get(), "particles", H5P_DEFAULT);
   if (has <= 0) throw std::runtime_error("checkpoint " + path + " has no particles group (damaged)");
   H5Handle particles(h5_check(H5Gopen2(h5.get(), "particles", H5P_DEFAULT), "H5Gopen2(particles)", path), H5Gclose);

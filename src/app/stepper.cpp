@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "kessler/app.hpp"
+#include "kessler/run_records.hpp"
 #include "kessler/units.hpp"
 
 namespace kessler {
@@ -70,17 +71,7 @@ PetscErrorCode ReduceElementUpdate(AppCtx* ctx, ElementUpdate* up) {
   PetscFunctionBeginUser;
   const std::size_t bodies = ctx->config.bodies.size();
   up->failed.resize(bodies, {});
-  std::vector<double> v{up->plastic_work, up->damage_energy, static_cast<double>(up->eroded),
-                        static_cast<double>(up->changed() ? 1 : 0)};
-  for (const auto& b : up->failed)
-    for (int k = 0; k < failure_mode_count; ++k) v.push_back(static_cast<double>(b[k]));
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_SUM, ctx->comm));
-  up->plastic_work = v[0];
-  up->damage_energy = v[1];
-  up->eroded = static_cast<std::size_t>(v[2]);
-  up->ghosts_changed = v[3] > 0;
-  for (std::size_t b = 0; b < bodies; ++b)
-    for (int k = 0; k < failure_mode_count; ++k) up->failed[b][k] = static_cast<std::size_t>(v[4 + b * failure_mode_count + k]);
+  PetscCallMPI(reduce_record(ctx->comm, element_update_record(bodies), *up));
   // Grace: everyone's decisions, in rank order (ended, then opened, as triples).
   const GraceChanges mine = ctx->model->take_grace_changes();
   GraceChanges all;

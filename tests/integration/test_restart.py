@@ -11,8 +11,10 @@ in grace after 0.2 us).
 - Bad restart input (no such file, a truncated file, an HDF5 file that is not a checkpoint,
   a checkpoint of another scene, the same bodies with another spacing, velocity, strength,
   material parameter or model option, a checkpoint whose failure criteria differ from this
-  kessler's) stops with exit code 2 and a message naming the problem, and leaves the output
-  directory as it was.
+  kessler's, a checkpoint whose layout lacks an entry or has one this kessler does not write or
+  fewer failure columns, a layout that names entries the file does not hold) stops with exit
+  code 2 and a message naming the problem, and leaves the output directory as it was.
+- A version-2 checkpoint (before checkpoints recorded their layout) restarts as before.
 - A fresh run into a directory that holds another run's checkpoints refuses (exit 2, naming
   them) and leaves them; with -kessler_replace_checkpoints it runs and they are gone.
 These run the bonded model (-kessler_element_volume bonded), whose erosion leaves pairs in grace
@@ -128,7 +130,56 @@ with h5py.File(fewer, "r+") as f:
     names = names.decode() if isinstance(names, bytes) else str(names)
     f.attrs["failure_modes"] = np.bytes_(",".join(names.split(",")[:-1]))  # fixed-length, as kessler writes
 latest_ckpt = os.path.join(whole, kept[-1])
+
+
+def text_attr(f, name):
+    v = f.attrs[name]
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def edited(name, edit):
+    """A copy of the latest checkpoint, changed by edit(the open h5py file)."""
+    path = os.path.join(k.workdir, name + ".h5")
+    shutil.copy(latest_ckpt, path)
+    with h5py.File(path, "r+") as f:
+        edit(f)
+    return path
+
+
+def without_entry(f, entry):
+    """As a kessler without the entry would write: neither in the file nor in its layout."""
+    del f.attrs[entry]
+    f.attrs["layout"] = np.bytes_(",".join(e for e in text_attr(f, "layout").split(",") if e != entry))
+
+
+def as_version2(f):
+    """As kessler wrote checkpoints before they recorded their layout."""
+    del f.attrs["layout"]
+    f.attrs["version"] = np.int64(2)
+
+
+def fewer_failure_columns(f):
+    failed = np.array(f["failed"])
+    del f["failed"]
+    f["failed"] = failed[:, :-1]
+    as_version2(f)
+
+
+with h5py.File(latest_ckpt, "r") as f:
+    n_failed = f["failed"].shape[1]
+    layout = text_attr(f, "layout").split(",")
+c.check("the checkpoint records its layout (version 3)", "damage_energy" in layout and f"failed[{n_failed}]:int" in layout,
+        layout[:5])
 cases += [
+    ("a record's entry missing from file and layout", base + ["-kessler_restart", edited("lacks_entry", lambda f: without_entry(f, "damage_energy"))],
+     "lacks damage_energy"),
+    ("a record's entry missing from the file only", base + ["-kessler_restart", edited("torn_entry", lambda f: f.attrs.__delitem__("plastic_work"))],
+     "its layout names entries it does not hold: plastic_work"),
+    ("an entry this kessler does not write", base + ["-kessler_restart", edited("extra_entry", lambda f: (
+        f.attrs.__setitem__("initial_magnetic", 0.0), as_version2(f)))], "it has initial_magnetic"),
+    ("fewer failure columns, same criteria (version 2)", base + ["-kessler_restart", edited("fewer_columns", fewer_failure_columns)],
+     f"lacks failed[{n_failed}]:int"),
+
     ("another spacing", base + ["-ball_spacing", "0.031", "-kessler_restart", latest_ckpt], "-ball_spacing 0.031 (checkpoint: 0.03)"),
     ("another velocity", base + ["-ball_velocity", "2,0,-2", "-kessler_restart", latest_ckpt], "-ball_velocity"),
     ("strength off", base + ["-plate_strength", "false", "-kessler_restart", latest_ckpt], "-plate_strength false (checkpoint: true)"),
@@ -148,6 +199,17 @@ for name, args, words in cases:
 _, log = k.run("victim", base + ["-ts_max_time", "0.42", "-kessler_output_interval", "0.05", "-kessler_restart", latest_ckpt],
                fresh=False)
 c.check("a restart may change the end time and the output interval", "restart from" in log, log.strip().splitlines()[-1:])
+
+# A version-2 checkpoint (no recorded layout) is read by its contents: the run goes on as the
+# uninterrupted one.
+older = os.path.join(k.workdir, "older")
+shutil.rmtree(older, ignore_errors=True)
+shutil.copytree(whole, older)
+v2 = edited("version2", as_version2)
+_, log = k.run("older", base + ["-kessler_restart", v2], fresh=False)
+c.check("a version-2 checkpoint restarts and goes on as the uninterrupted run (history.csv identical)",
+        "restart from" in log and filecmp.cmp(os.path.join(whole, "history.csv"), os.path.join(older, "history.csv"), shallow=False),
+        log.strip().splitlines()[-1:])
 
 # A fresh run into a directory with another run's checkpoints: refused, the checkpoints kept.
 holder = os.path.join(k.workdir, "holder")
