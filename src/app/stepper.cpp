@@ -160,49 +160,39 @@ PetscErrorCode StopRun(AppCtx* ctx, TS ts, const std::string& message) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode PostStep(TS ts) {
-  AppCtx* ctx;
-  PetscReal t, dt;
-  PetscInt step;
+// Plastic flow, failure and damage once per step, at fixed positions; the released energy goes
+// into entropy, and the run's totals take the update's counts (over all ranks). Changing the
+// state invalidates a first-same-as-last stage. *element_extent: what the update measured, for
+// the halo check.
+PetscErrorCode UpdateElements(AppCtx* ctx, TS ts, double dt, double* element_extent) {
   PetscFunctionBeginUser;
-  PetscCall(TSGetApplicationContext(ts, &ctx));
-  PetscCall(TSGetTime(ts, &t));
-  PetscCall(TSGetTimeStep(ts, &dt));
-  PetscCall(TSGetStepNumber(ts, &step));
-  ctx->particle_steps += static_cast<double>(ctx->halo.active ? ctx->halo.n_total : ctx->view.n);
-  ctx->last_dt = dt;
-  // All ranks stop together, with the message of the lowest rank in trouble.
-  std::string message = ctx->trouble_message;
-  if (AgreeMessage(ctx->comm, ctx->trouble, &message)) {
-    ctx->trouble = false;
-    PetscCall(StopRun(ctx, ts, message));
-    PetscFunctionReturn(0);
-  }
-  double element_extent = -1;  // what the element update measured, for the halo check below
-  {
-    // Plastic flow, failure and damage once per step, at fixed positions; the released energy
-    // goes into entropy. Changing the state invalidates a first-same-as-last stage.
-    Vec U;
-    PetscScalar* u;
-    PetscCall(TSGetSolution(ts, &U));
-    PetscCall(VecGetArray(U, &u));
-    const ParticleView* view;
-    double* x;
-    PetscCall(ModelState(ctx, u, &view, &x));
-    ElementUpdate up = ctx->model->update_elements(*view, x, dt);
-    PetscCall(StoreOwnedRows(ctx, x, u));
-    PetscCall(VecRestoreArray(U, &u));
-    element_extent = up.largest_extent;
-    if (ctx->halo.active) PetscCall(ReduceElementUpdate(ctx, &up));
-    ctx->plastic_work += up.plastic_work;
-    ctx->damage_energy += up.damage_energy;
-    ctx->eroded_elements += static_cast<long>(up.eroded);
-    if (ctx->failed.size() < up.failed.size()) ctx->failed.resize(up.failed.size(), {});
-    for (std::size_t b = 0; b < up.failed.size(); ++b)
-      for (int k = 0; k < failure_mode_count; ++k) ctx->failed[b][k] += up.failed[b][k];
-    if (up.changed()) PetscCall(TSRestartStep(ts));
-  }
-  // The next step follows from the stage evaluations of this one (no extra RHS pass).
+  Vec U;
+  PetscScalar* u;
+  PetscCall(TSGetSolution(ts, &U));
+  PetscCall(VecGetArray(U, &u));
+  const ParticleView* view;
+  double* x;
+  PetscCall(ModelState(ctx, u, &view, &x));
+  ElementUpdate up = ctx->model->update_elements(*view, x, dt);
+  PetscCall(StoreOwnedRows(ctx, x, u));
+  PetscCall(VecRestoreArray(U, &u));
+  *element_extent = up.largest_extent;
+  if (ctx->halo.active) PetscCall(ReduceElementUpdate(ctx, &up));
+  ctx->plastic_work += up.plastic_work;
+  ctx->damage_energy += up.damage_energy;
+  ctx->eroded_elements += static_cast<long>(up.eroded);
+  if (ctx->failed.size() < up.failed.size()) ctx->failed.resize(up.failed.size(), {});
+  for (std::size_t b = 0; b < up.failed.size(); ++b)
+    for (int k = 0; k < failure_mode_count; ++k) ctx->failed[b][k] += up.failed[b][k];
+  if (up.changed()) PetscCall(TSRestartStep(ts));
+  PetscFunctionReturn(0);
+}
+
+// The next step follows from the stage evaluations of this one (no extra RHS pass). A stable
+// step below -kessler_dt_min stops the run (*stopped).
+PetscErrorCode SetNextStep(AppCtx* ctx, TS ts, double t, long step, double dt, bool* stopped) {
+  PetscFunctionBeginUser;
+  *stopped = false;
   const double local_min_time = ctx->stage_min_time;
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ctx->stage_min_time, 1, MPI_DOUBLE, MPI_MIN, ctx->comm));
   PetscCall(ApplyApproachLimit(ctx));
@@ -217,18 +207,31 @@ PetscErrorCode PostStep(TS ts) {
     s << "dt collapse at t = " << t << " us (step " << step << "): stable step " << stable << " us is below -kessler_dt_min "
       << ctx->config.dt_min << " us, limited by " << who;
     PetscCall(StopRun(ctx, ts, s.str()));
-    PetscFunctionReturn(0);
+    *stopped = true;
   }
-  if (step % ctx->config.history_interval == 0) {
-    PetscCall(RecordHistory(ctx, t, step, dt));
-    std::string message;
-    PetscCall(CheckEnergyError(ctx, ts, t, step, dt, &message));
-    if (!message.empty()) {
-      PetscCall(StopRun(ctx, ts, message));
-      PetscFunctionReturn(0);
-    }
+  PetscFunctionReturn(0);
+}
+
+// Every -kessler_history_interval steps: a history line, and the energy check on it (*stopped
+// when the error is beyond the limit).
+PetscErrorCode RecordAndCheckHistory(AppCtx* ctx, TS ts, double t, long step, double dt, bool* stopped) {
+  PetscFunctionBeginUser;
+  *stopped = false;
+  if (step % ctx->config.history_interval != 0) PetscFunctionReturn(0);
+  PetscCall(RecordHistory(ctx, t, step, dt));
+  std::string message;
+  PetscCall(CheckEnergyError(ctx, ts, t, step, dt, &message));
+  if (!message.empty()) {
+    PetscCall(StopRun(ctx, ts, message));
+    *stopped = true;
   }
-  PetscCall(ReportProgress(ctx, t, step, false));
+  PetscFunctionReturn(0);
+}
+
+// What ends the segment after this step: the step limit, a checkpoint, a halo that will not
+// cover the next step (many ranks), a rezoning pass.
+PetscErrorCode ScheduleSegmentEnd(AppCtx* ctx, TS ts, double t, long step, double element_extent) {
+  PetscFunctionBeginUser;
   if (ctx->config.max_steps >= 0 && step >= ctx->config.max_steps) {
     PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_ITS));
   }
@@ -253,6 +256,36 @@ PetscErrorCode PostStep(TS ts) {
     ctx->rezone_due = true;
     PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode PostStep(TS ts) {
+  AppCtx* ctx;
+  PetscReal t, dt;
+  PetscInt step;
+  PetscFunctionBeginUser;
+  PetscCall(TSGetApplicationContext(ts, &ctx));
+  PetscCall(TSGetTime(ts, &t));
+  PetscCall(TSGetTimeStep(ts, &dt));
+  PetscCall(TSGetStepNumber(ts, &step));
+  ctx->particle_steps += static_cast<double>(ctx->halo.active ? ctx->halo.n_total : ctx->view.n);
+  ctx->last_dt = dt;
+  // All ranks stop together, with the message of the lowest rank in trouble.
+  std::string message = ctx->trouble_message;
+  if (AgreeMessage(ctx->comm, ctx->trouble, &message)) {
+    ctx->trouble = false;
+    PetscCall(StopRun(ctx, ts, message));
+    PetscFunctionReturn(0);
+  }
+  double element_extent = -1;
+  PetscCall(UpdateElements(ctx, ts, dt, &element_extent));
+  bool stopped;
+  PetscCall(SetNextStep(ctx, ts, t, step, dt, &stopped));
+  if (stopped) PetscFunctionReturn(0);
+  PetscCall(RecordAndCheckHistory(ctx, ts, t, step, dt, &stopped));
+  if (stopped) PetscFunctionReturn(0);
+  PetscCall(ReportProgress(ctx, t, step, false));
+  PetscCall(ScheduleSegmentEnd(ctx, ts, t, step, element_extent));
   PetscFunctionReturn(0);
 }
 
@@ -313,6 +346,164 @@ PetscErrorCode Rezone(AppCtx* ctx, double t, long step) {
   PetscFunctionReturn(0);
 }
 
+// The output directory of a fresh run: made, and without another run's checkpoints (a later
+// restart would mix the two runs, and deleting them silently could lose a long run: refused
+// unless -kessler_replace_checkpoints).
+PetscErrorCode PrepareOutputDirectory(AppCtx* ctx) {
+  PetscFunctionBeginUser;
+  const RunConfig& cfg = ctx->config;
+  std::string error;
+  if (!make_output_directory(cfg.output_dir, &error)) throw InputError("-kessler_output_dir: " + error);
+  if (ctx->restart) PetscFunctionReturn(0);
+  std::vector<std::string> torn;
+  auto found = list_checkpoints(cfg.output_dir, &torn);
+  found.insert(found.end(), torn.begin(), torn.end());
+  if (!found.empty() && !cfg.replace_checkpoints)
+    throw InputError("-kessler_output_dir " + cfg.output_dir + " holds another run's checkpoints (" +
+                     std::filesystem::path(found.front()).filename().string() +
+                     (found.size() > 1 ? " and " + std::to_string(found.size() - 1) + " more" : std::string()) +
+                     "): continue it with -kessler_restart " + cfg.output_dir +
+                     ", write elsewhere, or give -kessler_replace_checkpoints to delete them");
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(ctx->comm, &rank));
+  PetscCallMPI(MPI_Barrier(ctx->comm));  // every rank has looked before rank 0 deletes
+  if (rank == 0)
+    for (const auto& f : found) std::remove(f.c_str());
+  PetscFunctionReturn(0);
+}
+
+// The particle output and history.csv: new, or (a restart) going on from the checkpoint, with
+// what was written after it dropped.
+PetscErrorCode OpenOutputs(AppCtx* ctx) {
+  PetscFunctionBeginUser;
+  const RunConfig& cfg = ctx->config;
+  const std::string history = cfg.output_dir + "/" + kHistoryFileName;
+  ctx->particle_output = std::make_unique<ParticleOutput>(ctx->comm, cfg.output_dir);
+  if (ctx->restart) {
+    const long step0 = static_cast<long>(ctx->restart->number("step"));
+    ctx->particle_output->resume(ctx->restart->number("time_us"));
+    ctx->history = std::make_unique<HistoryWriter>(ctx->comm, history, HistoryColumns(), step0);
+  } else {
+    remove_output_files(cfg.output_dir);
+    ctx->history = std::make_unique<HistoryWriter>(ctx->comm, history, HistoryColumns());
+  }
+  PetscFunctionReturn(0);
+}
+
+// The state the stepping starts from: the checkpoint's, or the initial one with its stable step,
+// balance, first history line and particle output, and the output schedule. *stopped: the
+// initial state is already in numerical trouble.
+PetscErrorCode StartRun(AppCtx* ctx, bool* stopped) {
+  PetscFunctionBeginUser;
+  const RunConfig& cfg = ctx->config;
+  *stopped = false;
+  PetscCall(HoldConstantFields(ctx));
+  if (ctx->restart) {
+    if (!ctx->work) PetscCall(VecDuplicate(ctx->X, &ctx->work));
+    PetscCall(ResumeFromRestart(ctx));
+    PetscFunctionReturn(0);
+  }
+  PetscCall(InitialStep(ctx));
+  if (ctx->trouble) {
+    PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", ctx->trouble_message.c_str()));
+    ctx->exit_status = exit_numerical_trouble;
+    *stopped = true;
+    PetscFunctionReturn(0);
+  }
+  const PetscScalar* x;
+  PetscCall(VecGetArrayRead(ctx->X, &x));
+  PetscCall(GlobalBalance(ctx, x, &ctx->initial));
+  PetscCall(VecRestoreArrayRead(ctx->X, &x));
+  ctx->last_entropy = ctx->initial.entropy;
+  PetscCall(RecordHistory(ctx, 0.0, 0, 0.0));
+  PetscCall(WriteParticleFrame(ctx, 0.0, 0));
+  // The output schedule (unclipped; infinite without an interval): outputs at k * interval.
+  ctx->next_output = cfg.output_interval > 0 ? cfg.output_interval : std::numeric_limits<double>::infinity();
+  ctx->next_checkpoint = cfg.checkpoint_interval > 0 ? cfg.checkpoint_interval : std::numeric_limits<double>::infinity();
+  PetscFunctionReturn(0);
+}
+
+// One segment: steps to the next output time (or until PostStep ends it), then what is due at
+// its end: outputs, a checkpoint, rezoning, a new decomposition. *done: the run ends here.
+PetscErrorCode RunSegment(AppCtx* ctx, PetscReal* t, PetscInt* step, bool* done) {
+  PetscFunctionBeginUser;
+  const RunConfig& cfg = ctx->config;
+  *done = false;
+  const double next_output = std::min(ctx->next_output, cfg.max_time);
+  ctx->segment_end = next_output;
+  PetscCall(TSSetMaxTime(ctx->ts, next_output));
+  PetscCall(HoldConstantFields(ctx));
+  PetscCall(TSSolve(ctx->ts, ctx->X));
+  PetscCall(TSGetTime(ctx->ts, t));
+  PetscCall(TSGetStepNumber(ctx->ts, step));
+  TSConvergedReason reason;
+  PetscCall(TSGetConvergedReason(ctx->ts, &reason));
+  if (ctx->trouble) {
+    PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", ctx->trouble_message.c_str()));
+    PetscCall(RecordHistory(ctx, *t, *step, ctx->last_dt));
+    PetscCall(WriteParticleFrame(ctx, *t, *step));
+    ctx->exit_status = exit_numerical_trouble;
+    *done = true;
+    PetscFunctionReturn(0);
+  }
+  if (reason < 0) {
+    PetscCall(PetscPrintf(ctx->comm, "kessler: the time stepper stopped at t = %g us: %s\n", (double)*t,
+                          TSConvergedReasons[reason]));
+    ctx->exit_status = exit_numerical_trouble;
+    *done = true;
+    PetscFunctionReturn(0);
+  }
+  const bool at_output = *t >= next_output * (1 - 1e-12);
+  // -kessler_max_steps ends the run even when a checkpoint ended the same step.
+  const bool at_end = *t >= cfg.max_time * (1 - 1e-12) || reason == TS_CONVERGED_ITS ||
+                      (cfg.max_steps >= 0 && *step >= cfg.max_steps);
+  if (at_output || at_end) {
+    if (*step % cfg.history_interval != 0) PetscCall(RecordHistory(ctx, *t, *step, ctx->last_dt));
+    PetscCall(WriteParticleFrame(ctx, *t, *step));
+    if (at_output && cfg.output_interval > 0) ctx->next_output += cfg.output_interval;
+  }
+  if (ctx->checkpoint_due) {
+    ctx->checkpoint_due = false;
+    while (ctx->next_checkpoint <= *t * (1 + 1e-12)) ctx->next_checkpoint += cfg.checkpoint_interval;
+    PetscCall(WriteCheckpoint(ctx, *t, *step));
+    if (ctx->trouble) {
+      ctx->exit_status = exit_numerical_trouble;
+      *done = true;
+      PetscFunctionReturn(0);
+    }
+  }
+  if (at_end) {
+    *done = true;
+    PetscFunctionReturn(0);
+  }
+  if (ctx->rezone_due) {
+    ctx->rezone_due = false;
+    PetscCall(Rezone(ctx, *t, *step));
+  }
+  if (ctx->decompose_due) {
+    ctx->decompose_due = false;
+    PetscCall(Decompose(ctx, false));
+  }
+  PetscFunctionReturn(0);
+}
+
+// The end of a run: the energy check of the last history line (it may lie between the checked
+// ones), a progress line and summary.json.
+PetscErrorCode FinishRun(AppCtx* ctx, double t, long step) {
+  PetscFunctionBeginUser;
+  if (ctx->exit_status == 0) {
+    std::string message;
+    PetscCall(CheckEnergyError(ctx, ctx->ts, t, step, ctx->last_dt, &message));
+    if (!message.empty()) {
+      PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", message.c_str()));
+      ctx->exit_status = exit_numerical_trouble;
+    }
+  }
+  PetscCall(ReportProgress(ctx, t, step, true));
+  PetscCall(WriteSummary(ctx, t, step));
+  PetscFunctionReturn(0);
+}
+
 }  // namespace
 
 PetscErrorCode CreateTimeStepper(AppCtx* ctx) {
@@ -347,132 +538,18 @@ PetscErrorCode CreateTimeStepper(AppCtx* ctx) {
 
 PetscErrorCode RunSimulation(AppCtx* ctx) {
   PetscFunctionBeginUser;
-  const RunConfig& cfg = ctx->config;
-  std::string error;
-  if (!make_output_directory(cfg.output_dir, &error)) throw InputError("-kessler_output_dir: " + error);
-  const bool restart = static_cast<bool>(ctx->restart);
-  if (!restart) {
-    // Another run's checkpoints: a later restart would mix the two runs, and deleting them
-    // silently could lose a long run. Refuse unless told to replace them.
-    std::vector<std::string> torn;
-    auto found = list_checkpoints(cfg.output_dir, &torn);
-    found.insert(found.end(), torn.begin(), torn.end());
-    if (!found.empty() && !cfg.replace_checkpoints)
-      throw InputError("-kessler_output_dir " + cfg.output_dir + " holds another run's checkpoints (" +
-                       std::filesystem::path(found.front()).filename().string() +
-                       (found.size() > 1 ? " and " + std::to_string(found.size() - 1) + " more" : std::string()) +
-                       "): continue it with -kessler_restart " + cfg.output_dir +
-                       ", write elsewhere, or give -kessler_replace_checkpoints to delete them");
-    PetscMPIInt rank;
-    PetscCallMPI(MPI_Comm_rank(ctx->comm, &rank));
-    PetscCallMPI(MPI_Barrier(ctx->comm));  // every rank has looked before rank 0 deletes
-    if (rank == 0)
-      for (const auto& f : found) std::remove(f.c_str());
-  }
-  ctx->particle_output = std::make_unique<ParticleOutput>(ctx->comm, cfg.output_dir);
-  if (restart) {
-    // The outputs of the run go on from the checkpoint: what was written after it is dropped.
-    const long step0 = static_cast<long>(ctx->restart->number("step"));
-    ctx->particle_output->resume(ctx->restart->number("time_us"));
-    ctx->history = std::make_unique<HistoryWriter>(ctx->comm, cfg.output_dir + "/" + kHistoryFileName, HistoryColumns(), step0);
-  } else {
-    remove_output_files(cfg.output_dir);
-    ctx->history = std::make_unique<HistoryWriter>(ctx->comm, cfg.output_dir + "/" + kHistoryFileName, HistoryColumns());
-  }
+  PetscCall(PrepareOutputDirectory(ctx));
+  PetscCall(OpenOutputs(ctx));
   ctx->timers.start = ctx->timers.last_progress = std::chrono::steady_clock::now();
-
-  PetscCall(HoldConstantFields(ctx));
-  if (restart) {
-    if (!ctx->work) PetscCall(VecDuplicate(ctx->X, &ctx->work));
-    PetscCall(ResumeFromRestart(ctx));
-  } else {
-    PetscCall(InitialStep(ctx));
-    if (ctx->trouble) {
-      PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", ctx->trouble_message.c_str()));
-      ctx->exit_status = exit_numerical_trouble;
-      PetscFunctionReturn(0);
-    }
-    {
-      const PetscScalar* x;
-      PetscCall(VecGetArrayRead(ctx->X, &x));
-      PetscCall(GlobalBalance(ctx, x, &ctx->initial));
-      PetscCall(VecRestoreArrayRead(ctx->X, &x));
-    }
-    ctx->last_entropy = ctx->initial.entropy;
-    PetscCall(RecordHistory(ctx, 0.0, 0, 0.0));
-    PetscCall(WriteParticleFrame(ctx, 0.0, 0));
-    // The output schedule (unclipped; infinite without an interval): outputs at k * interval.
-    ctx->next_output = cfg.output_interval > 0 ? cfg.output_interval : std::numeric_limits<double>::infinity();
-    ctx->next_checkpoint = cfg.checkpoint_interval > 0 ? cfg.checkpoint_interval : std::numeric_limits<double>::infinity();
-  }
-
+  bool stopped;
+  PetscCall(StartRun(ctx, &stopped));
+  if (stopped) PetscFunctionReturn(0);
   PetscReal t = 0;
   PetscInt step = 0;
   PetscCall(TSGetTime(ctx->ts, &t));
   PetscCall(TSGetStepNumber(ctx->ts, &step));
-  bool done = false;
-  while (!done) {
-    const double next_output = std::min(ctx->next_output, cfg.max_time);
-    ctx->segment_end = next_output;
-    PetscCall(TSSetMaxTime(ctx->ts, next_output));
-    PetscCall(HoldConstantFields(ctx));
-    PetscCall(TSSolve(ctx->ts, ctx->X));
-    PetscCall(TSGetTime(ctx->ts, &t));
-    PetscCall(TSGetStepNumber(ctx->ts, &step));
-    TSConvergedReason reason;
-    PetscCall(TSGetConvergedReason(ctx->ts, &reason));
-    if (ctx->trouble) {
-      PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", ctx->trouble_message.c_str()));
-      PetscCall(RecordHistory(ctx, t, step, ctx->last_dt));
-      PetscCall(WriteParticleFrame(ctx, t, step));
-      ctx->exit_status = exit_numerical_trouble;
-      break;
-    }
-    if (reason < 0) {
-      PetscCall(PetscPrintf(ctx->comm, "kessler: the time stepper stopped at t = %g us: %s\n", (double)t,
-                            TSConvergedReasons[reason]));
-      ctx->exit_status = exit_numerical_trouble;
-      break;
-    }
-    const bool at_output = t >= next_output * (1 - 1e-12);
-    // -kessler_max_steps ends the run even when a checkpoint ended the same step.
-    const bool at_end = t >= cfg.max_time * (1 - 1e-12) || reason == TS_CONVERGED_ITS ||
-                        (cfg.max_steps >= 0 && step >= cfg.max_steps);
-    if (at_output || at_end) {
-      if (step % cfg.history_interval != 0) PetscCall(RecordHistory(ctx, t, step, ctx->last_dt));
-      PetscCall(WriteParticleFrame(ctx, t, step));
-      if (at_output && cfg.output_interval > 0) ctx->next_output += cfg.output_interval;
-    }
-    if (ctx->checkpoint_due) {
-      ctx->checkpoint_due = false;
-      while (ctx->next_checkpoint <= t * (1 + 1e-12)) ctx->next_checkpoint += cfg.checkpoint_interval;
-      PetscCall(WriteCheckpoint(ctx, t, step));
-      if (ctx->trouble) {
-        ctx->exit_status = exit_numerical_trouble;
-        break;
-      }
-    }
-    if (at_end) done = true;
-    if (!done && ctx->rezone_due) {
-      ctx->rezone_due = false;
-      PetscCall(Rezone(ctx, t, step));
-    }
-    if (!done && ctx->decompose_due) {
-      ctx->decompose_due = false;
-      PetscCall(Decompose(ctx, false));
-    }
-  }
-  if (ctx->exit_status == 0) {
-    // The last history line may lie between the checked ones.
-    std::string message;
-    PetscCall(CheckEnergyError(ctx, ctx->ts, t, step, ctx->last_dt, &message));
-    if (!message.empty()) {
-      PetscCall(PetscFPrintf(ctx->comm, PETSC_STDERR, "kessler: stopped: %s\n", message.c_str()));
-      ctx->exit_status = exit_numerical_trouble;
-    }
-  }
-  PetscCall(ReportProgress(ctx, t, step, true));
-  PetscCall(WriteSummary(ctx, t, step));
+  for (bool done = false; !done;) PetscCall(RunSegment(ctx, &t, &step, &done));
+  PetscCall(FinishRun(ctx, t, step));
   PetscCall(ReleaseConstantFields(ctx));
   PetscFunctionReturn(0);
 }
