@@ -423,13 +423,49 @@ PetscErrorCode StartRun(AppCtx* ctx, bool* stopped) {
   PetscFunctionReturn(0);
 }
 
-// One segment: steps to the next output time (or until PostStep ends it), then what is due at
-// its end: outputs, a checkpoint, rezoning, a new decomposition. *done: the run ends here.
-PetscErrorCode RunSegment(AppCtx* ctx, PetscReal* t, PetscInt* step, bool* done) {
+// What is due at the end of a segment (at t, step): the history line and particle output at an
+// output time or the end, a checkpoint, rezoning, a new decomposition. *done: the run ends here.
+PetscErrorCode EndSegment(AppCtx* ctx, double next_output, TSConvergedReason reason, PetscReal t, PetscInt step, bool* done) {
   PetscFunctionBeginUser;
   const RunConfig& cfg = ctx->config;
+  const bool at_output = t >= next_output * (1 - 1e-12);
+  // -kessler_max_steps ends the run even when a checkpoint ended the same step.
+  const bool at_end = t >= cfg.max_time * (1 - 1e-12) || reason == TS_CONVERGED_ITS ||
+                      (cfg.max_steps >= 0 && step >= cfg.max_steps);
+  if (at_output || at_end) {
+    if (step % cfg.history_interval != 0) PetscCall(RecordHistory(ctx, t, step, ctx->last_dt));
+    PetscCall(WriteParticleFrame(ctx, t, step));
+    if (at_output && cfg.output_interval > 0) ctx->next_output += cfg.output_interval;
+  }
+  if (ctx->checkpoint_due) {
+    ctx->checkpoint_due = false;
+    while (ctx->next_checkpoint <= t * (1 + 1e-12)) ctx->next_checkpoint += cfg.checkpoint_interval;
+    PetscCall(WriteCheckpoint(ctx, t, step));
+    if (ctx->trouble) {
+      ctx->exit_status = exit_numerical_trouble;
+      *done = true;
+      PetscFunctionReturn(0);
+    }
+  }
+  *done = at_end;
+  if (at_end) PetscFunctionReturn(0);
+  if (ctx->rezone_due) {
+    ctx->rezone_due = false;
+    PetscCall(Rezone(ctx, t, step));
+  }
+  if (ctx->decompose_due) {
+    ctx->decompose_due = false;
+    PetscCall(Decompose(ctx, false));
+  }
+  PetscFunctionReturn(0);
+}
+
+// One segment: steps to the next output time (or until PostStep ends it), then what is due at
+// its end. Numerical trouble or a failed step ends the run (*done).
+PetscErrorCode RunSegment(AppCtx* ctx, PetscReal* t, PetscInt* step, bool* done) {
+  PetscFunctionBeginUser;
   *done = false;
-  const double next_output = std::min(ctx->next_output, cfg.max_time);
+  const double next_output = std::min(ctx->next_output, ctx->config.max_time);
   ctx->segment_end = next_output;
   PetscCall(TSSetMaxTime(ctx->ts, next_output));
   PetscCall(HoldConstantFields(ctx));
@@ -453,37 +489,7 @@ PetscErrorCode RunSegment(AppCtx* ctx, PetscReal* t, PetscInt* step, bool* done)
     *done = true;
     PetscFunctionReturn(0);
   }
-  const bool at_output = *t >= next_output * (1 - 1e-12);
-  // -kessler_max_steps ends the run even when a checkpoint ended the same step.
-  const bool at_end = *t >= cfg.max_time * (1 - 1e-12) || reason == TS_CONVERGED_ITS ||
-                      (cfg.max_steps >= 0 && *step >= cfg.max_steps);
-  if (at_output || at_end) {
-    if (*step % cfg.history_interval != 0) PetscCall(RecordHistory(ctx, *t, *step, ctx->last_dt));
-    PetscCall(WriteParticleFrame(ctx, *t, *step));
-    if (at_output && cfg.output_interval > 0) ctx->next_output += cfg.output_interval;
-  }
-  if (ctx->checkpoint_due) {
-    ctx->checkpoint_due = false;
-    while (ctx->next_checkpoint <= *t * (1 + 1e-12)) ctx->next_checkpoint += cfg.checkpoint_interval;
-    PetscCall(WriteCheckpoint(ctx, *t, *step));
-    if (ctx->trouble) {
-      ctx->exit_status = exit_numerical_trouble;
-      *done = true;
-      PetscFunctionReturn(0);
-    }
-  }
-  if (at_end) {
-    *done = true;
-    PetscFunctionReturn(0);
-  }
-  if (ctx->rezone_due) {
-    ctx->rezone_due = false;
-    PetscCall(Rezone(ctx, *t, *step));
-  }
-  if (ctx->decompose_due) {
-    ctx->decompose_due = false;
-    PetscCall(Decompose(ctx, false));
-  }
+  PetscCall(EndSegment(ctx, next_output, reason, *t, *step, done));
   PetscFunctionReturn(0);
 }
 
