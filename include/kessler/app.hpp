@@ -9,6 +9,7 @@
 #include <limits>
 #include <unordered_map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -41,8 +42,11 @@ struct RunConfig {
   std::string restart;
   // A fresh run into a directory that holds checkpoints deletes them instead of refusing.
   bool replace_checkpoints = false;
-  // The options that define the scene and the model, each with the value it took: a checkpoint
-  // stores them and a restart must give the same (run control, integrator and output may change).
+  // Run control: the options of when and how long to run, what to write, the integrator and its
+  // step, checkpoints and the decomposition (those ProcessOptions reads as such). A restart may
+  // change them. Every other option read defines the scene or the model: scene_options, each
+  // with the value it took, which a checkpoint stores and a restart must give the same.
+  std::set<std::string> run_control;
   std::vector<std::pair<std::string, std::string>> scene_options;
   std::vector<std::string> warnings;  // options given that do nothing, printed on stderr
   // Decomposition over ranks: repartition when the work of the most loaded rank exceeds the

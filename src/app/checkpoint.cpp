@@ -71,10 +71,13 @@ std::string failure_mode_names() {
 }
 
 // A restart continues the run the checkpoint holds: the scene and model options must be the
-// ones it was written with. Throws InputError naming the options that differ.
+// ones it was written with (run control may differ). Throws InputError naming the options that differ.
 void check_scene_options(const std::string& path, const std::string& saved_text,
-                         const std::vector<std::pair<std::string, std::string>>& now_list) {
-  const auto saved = parse_scene_options(saved_text);
+                         const std::vector<std::pair<std::string, std::string>>& now_list,
+                         const std::set<std::string>& run_control) {
+  auto saved = parse_scene_options(saved_text);
+  // An older kessler may have recorded options that are run control here (-ts_rk_type).
+  for (const auto& name : run_control) saved.erase(name);
   std::map<std::string, std::string> now(now_list.begin(), now_list.end());
   std::vector<std::string> differ;
   auto value = [](const std::map<std::string, std::string>& m, const std::string& name) {
@@ -264,7 +267,7 @@ PetscErrorCode ReadRestart(AppCtx* ctx, ParticleSet* particles) {
     mismatch("bodies", c->string("bodies"), join(cfg.body_names, ","));
     mismatch("materials", c->string("materials"), material_names(*ctx->model));
     mismatch("failure criteria", c->string("failure_modes"), failure_mode_names());
-    check_scene_options(path, c->string("scene_options"), cfg.scene_options);
+    check_scene_options(path, c->string("scene_options"), cfg.scene_options, cfg.run_control);
     // Every entry this kessler reads, and no other: nothing below reads past what the file holds.
     check_checkpoint_layout(*c, path);
     const CheckpointArray& st = c->particle_field("state");

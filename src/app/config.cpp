@@ -68,24 +68,13 @@ Material resolve_material(OptionReader& opt, const std::string& name, const std:
   return m;
 }
 
-// Options that a restart may change: when and how long to run, what to write, the integrator and
-// its step, and the decomposition. Every other option read defines the scene or the model.
-bool run_control_option(const std::string& name) {
-  static const std::set<std::string> names = {
-      "ts_type", "ts_max_time", "kessler_output_dir", "kessler_output_interval", "kessler_cfl", "kessler_dt_min",
-      "kessler_energy_error_limit", "kessler_dt_fixed", "kessler_history_interval", "kessler_progress_interval",
-      "kessler_max_steps", "kessler_rezone_interval", "kessler_rezone_box", "kessler_checkpoint_interval",
-      "kessler_checkpoint_keep", "kessler_restart", "kessler_replace_checkpoints", "kessler_balance_tolerance",
-      "kessler_balance_interval", "kessler_partition", "kessler_skin"};
-  return names.count(name) > 0;
-}
-
-// The scene's options with their values, and every parameter of the materials in use (given
-// or from the table), for the checkpoint's record.
-std::vector<std::pair<std::string, std::string>> scene_options(const OptionReader& opt, const std::vector<Material>& materials) {
+// The scene's options with their values (every option read but the run control), and every
+// parameter of the materials in use (given or from the table), for the checkpoint's record.
+std::vector<std::pair<std::string, std::string>> scene_options(const OptionReader& opt, const std::vector<Material>& materials,
+                                                               const std::set<std::string>& run_control) {
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& nv : opt.values())
-    if (!run_control_option(nv.first)) out.push_back(nv);
+    if (!run_control.count(nv.first)) out.push_back(nv);
   for (const Material& m : materials)
     for (const auto& p : material_parameter_names(m)) {
       const std::string name = "material_" + m.name + "_" + p;
@@ -305,15 +294,20 @@ void reject_unknown_bodies(const OptionReader& opt, const std::vector<std::strin
 
 }  // namespace
 
-PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
-  PetscFunctionBeginUser;
-  ctx->comm = comm;
-  OptionReader& opt = ctx->options;
-  RunConfig& cfg = ctx->config;
-  PetscBool help = PETSC_FALSE;
-  PetscCall(PetscOptionsHasHelp(nullptr, &help));
-  cfg.help = help;
+namespace {
 
+// The options read by `read` are run control: a restart may change them (RunConfig::run_control).
+template <class Read>
+auto as_run_control(OptionReader& opt, RunConfig& cfg, Read read) {
+  const std::size_t from = opt.values().size();
+  auto result = read();
+  for (std::size_t k = from; k < opt.values().size(); ++k) cfg.run_control.insert(opt.values()[k].first);
+  return result;
+}
+
+// Run control: when and how long to run, what to write, the integrator and its step, checkpoints
+// and restarts, the decomposition. Returns -ts_type.
+std::string ReadRunControl(MPI_Comm comm, OptionReader& opt, RunConfig& cfg) {
   cfg.output_dir = opt.string("kessler_output_dir", "kessler_output", "output folder (created; files in it are replaced)");
   if (cfg.output_dir.empty()) throw InputError("-kessler_output_dir must not be empty");
   if (!cfg.help) check_output_dir(cfg.output_dir);
@@ -359,11 +353,17 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   cfg.balance_interval = opt.integer("kessler_balance_interval", 0, "many ranks: also repartition every this many steps (0: never)", 0);
   cfg.shuffle_partition = opt.choice("kessler_partition", "metis", {"metis", "shuffle"},
                                      "many ranks: partition the cells with METIS, or deal them out at random (tests migration)") == "shuffle";
+  return ts_type;
+}
 
+// The coefficient set, the pair and contact coefficients and the neighbour list's skin (run
+// control: results agree for any skin). *report_set: the report's coefficient set is chosen.
+ModelSettings ReadModelCoefficients(OptionReader& opt, RunConfig& cfg, bool* report_set) {
   // Model coefficients (method.md §3, §6, §10). "report" restores the report's values.
   const std::string coefs = opt.choice("kessler_coefficients", "calibrated", {"calibrated", "report"},
                                        "coefficient set: calibrated (composite bulk modulus matches the EOS) or the report's");
   const bool report = coefs == "report";
+  *report_set = report;
   ModelSettings ms;
   ms.pair.viscosity = opt.nonnegative("kessler_viscosity", 0.01, "", "c0, pair viscosity coefficient");
   ms.pair.bulk_viscosity = opt.nonnegative("kessler_bulk_viscosity", 0.01, "", "c1, particle bulk viscosity coefficient");
@@ -376,7 +376,13 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   ms.pair.contact_damping = opt.nonnegative("kessler_contact_damping", report ? 0.0 : 0.015, "",
                                             "zeta, damping of a pressed contact as a fraction of critical (its energy goes to entropy); "
                                             "the contact step is (zeta/0.05)^(1/3) / omega within [1/(2 omega), 1/omega] (method.md §7)");
-  ms.skin = opt.positive("kessler_skin", ms.skin, "", "Verlet skin of the neighbour list, fraction of the largest reference radius (results agree to round-off for any skin)");
+  ms.skin = as_run_control(opt, cfg, [&] { return opt.positive("kessler_skin", ms.skin, "", "Verlet skin of the neighbour list, fraction of the largest reference radius (results agree to round-off for any skin)"); });
+  return ms;
+}
+
+// The elements' options: volumetric term, lattice tie and viscosity, quadrature (defaults
+// follow the coefficient set and the volume).
+void ReadElementOptions(OptionReader& opt, bool report, ModelSettings& ms) {
   const std::string volume = opt.choice("kessler_element_volume", report ? "tension" : "lattice", {"bonded", "lattice", "tension"},
                                         "element volumetric term: bonded (two-sided penalty, no contact inside intact elements), "
                                         "lattice (the intact lattice sets its particles' volume; no penalty, no breathing mode) "
@@ -428,7 +434,9 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     if (ms.hourglass_fraction > 1)
       throw InputError("-kessler_hourglass_fraction: " + format_real(ms.hourglass_fraction) + " is above 1 (1 is full quadrature)");
   }
+}
 
+void DocumentSceneOptions(OptionReader& opt) {
   // Scene
   opt.document("<body>_shape", "sphere", "", "sphere, box, cylinder, hollow_sphere, hollow_cylinder");
   opt.document("<body>_center", "0,0,0", "cm", "centre of the body");
@@ -450,15 +458,10 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   opt.document("kessler_yield_stress", "material", "", "stress judged against Y: material (S = 2 mu Ee, method.md) or spatial (the Cauchy stress)");
   opt.document("kessler_yield_alpha", "1", "", "alpha of the report's yield model");
   opt.document("kessler_yield_beta", "1", "", "beta of the report's yield model");
+}
 
-  std::vector<SymmetryPlane> planes = read_symmetry(opt, cfg.warnings);
-  cfg.body_names = opt.list("scene_bodies", "", "names of the bodies of the scene, comma separated");
-  if (cfg.help) {
-    // -help: list the options and stop before anything is built or written.
-    PetscFunctionReturn(0);
-  }
-  if (cfg.body_names.empty())
-    throw InputError("-scene_bodies is missing: no bodies to simulate (give -scene_bodies, or -options_file runs/<scene>.opts)");
+// The bodies of -scene_bodies (cfg.bodies) and their materials, in order of first use.
+std::vector<Material> ReadBodies(OptionReader& opt, RunConfig& cfg) {
   std::set<std::string> seen;
   std::vector<std::string> material_names;
   std::vector<Material> materials;
@@ -544,7 +547,11 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     }
     cfg.bodies.push_back(spec);
   }
+  return materials;
+}
 
+void ReadStrength(OptionReader& opt, const RunConfig& cfg, ModelSettings& ms, const std::vector<Material>& materials,
+                  std::vector<std::shared_ptr<const YieldModel>>* yields_out, std::vector<FailureParameters>* failures_out) {
   // Strength beyond elasticity, per material of the bodies with elements (method.md §4, §5).
   YieldOptions yield_options;
   yield_options.report_alpha = opt.nonnegative("kessler_yield_alpha", 1.0, "", "alpha of the report's yield model Y = <alpha/J><1 - beta (T-T0)/(Tm-T0)> Y0");
@@ -586,17 +593,22 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
     }
     failures[spec.material] = f;
   }
+  *yields_out = std::move(yields);
+  *failures_out = std::move(failures);
+}
 
+void RejectUnreadOptions(MPI_Comm comm, OptionReader& opt, const RunConfig& cfg, const std::string& ts_type) {
   // Every kessler-looking option must have been read: a misspelt name is an error, not a default.
   std::vector<std::string> prefixes = {"kessler_", "scene_", "material_"};
   for (const auto& b : cfg.body_names) prefixes.push_back(b + "_");
   opt.reject_unused(prefixes);
   reject_unknown_bodies(opt, cfg.body_names);
   check_time_stepper_options(comm, opt, ts_type);
+}
 
-  cfg.scene_options = scene_options(opt, materials);
-  for (const auto& w : cfg.warnings) PetscCall(PetscFPrintf(comm, PETSC_STDERR, "kessler: warning: %s\n", w.c_str()));
-
+void MakeModel(AppCtx* ctx, const std::vector<Material>& materials,
+               const std::vector<std::shared_ptr<const YieldModel>>& yields, const std::vector<FailureParameters>& failures,
+               const ModelSettings& ms, const std::vector<SymmetryPlane>& planes) {
   std::vector<MaterialModel> models;
   for (std::size_t k = 0; k < materials.size(); ++k) {
     try {
@@ -612,6 +624,39 @@ PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
   } catch (const std::invalid_argument& e) {
     throw InputError(e.what());
   }
+}
+
+}  // namespace
+
+PetscErrorCode ProcessOptions(MPI_Comm comm, AppCtx* ctx) {
+  PetscFunctionBeginUser;
+  ctx->comm = comm;
+  OptionReader& opt = ctx->options;
+  RunConfig& cfg = ctx->config;
+  PetscBool help = PETSC_FALSE;
+  PetscCall(PetscOptionsHasHelp(nullptr, &help));
+  cfg.help = help;
+  const std::string ts_type = as_run_control(opt, cfg, [&] { return ReadRunControl(comm, opt, cfg); });
+  bool report = false;
+  ModelSettings ms = ReadModelCoefficients(opt, cfg, &report);
+  ReadElementOptions(opt, report, ms);
+  DocumentSceneOptions(opt);
+  std::vector<SymmetryPlane> planes = read_symmetry(opt, cfg.warnings);
+  cfg.body_names = opt.list("scene_bodies", "", "names of the bodies of the scene, comma separated");
+  if (cfg.help) {
+    // -help: list the options and stop before anything is built or written.
+    PetscFunctionReturn(0);
+  }
+  if (cfg.body_names.empty())
+    throw InputError("-scene_bodies is missing: no bodies to simulate (give -scene_bodies, or -options_file runs/<scene>.opts)");
+  const std::vector<Material> materials = ReadBodies(opt, cfg);
+  std::vector<std::shared_ptr<const YieldModel>> yields;
+  std::vector<FailureParameters> failures;
+  ReadStrength(opt, cfg, ms, materials, &yields, &failures);
+  RejectUnreadOptions(comm, opt, cfg, ts_type);
+  cfg.scene_options = scene_options(opt, materials, cfg.run_control);
+  for (const auto& w : cfg.warnings) PetscCall(PetscFPrintf(comm, PETSC_STDERR, "kessler: warning: %s\n", w.c_str()));
+  MakeModel(ctx, materials, yields, failures, ms, planes);
   PetscFunctionReturn(0);
 }
 

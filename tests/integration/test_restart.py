@@ -15,6 +15,8 @@ in grace after 0.2 us).
   fewer failure columns, a layout that names entries the file does not hold) stops with exit
   code 2 and a message naming the problem, and leaves the output directory as it was.
 - A version-2 checkpoint (before checkpoints recorded their layout) restarts as before.
+- A restart may change the run control: the end time, the output interval, the integrator and
+  its subtype, the step factor, the neighbour list's skin.
 - A fresh run into a directory that holds another run's checkpoints refuses (exit 2, naming
   them) and leaves them; with -kessler_replace_checkpoints it runs and they are gone.
 These run the bonded model (-kessler_element_volume bonded), whose erosion leaves pairs in grace
@@ -153,9 +155,13 @@ def without_entry(f, entry):
 
 
 def as_version2(f):
-    """As kessler wrote checkpoints before they recorded their layout."""
+    """As kessler wrote checkpoints before they recorded their layout (and before the -ts_ subtypes
+    were run control: its scene options name them)."""
     del f.attrs["layout"]
     f.attrs["version"] = np.int64(2)
+    options = text_attr(f, "scene_options")
+    if "ts_rk_type" not in options:
+        f.attrs["scene_options"] = np.bytes_(options + "ts_rk_type 2a\nts_ssp_type rks2\n")
 
 
 def fewer_failure_columns(f):
@@ -199,6 +205,10 @@ for name, args, words in cases:
 _, log = k.run("victim", base + ["-ts_max_time", "0.42", "-kessler_output_interval", "0.05", "-kessler_restart", latest_ckpt],
                fresh=False)
 c.check("a restart may change the end time and the output interval", "restart from" in log, log.strip().splitlines()[-1:])
+# ... and the integrator with its subtype, the step factor and the neighbour list's skin.
+_, log = k.run("victim", base + ["-ts_max_time", "0.36", "-ts_type", "rk", "-ts_rk_type", "3", "-kessler_cfl", "0.25",
+                                 "-kessler_skin", "0.4", "-kessler_restart", latest_ckpt], fresh=False)
+c.check("a restart may change -ts_rk_type, -kessler_cfl and -kessler_skin", "restart from" in log, log.strip().splitlines()[-1:])
 
 # A version-2 checkpoint (no recorded layout) is read by its contents: the run goes on as the
 # uninterrupted one.
