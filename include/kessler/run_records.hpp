@@ -54,7 +54,9 @@ Record<SummaryInput> summary_record(const std::vector<std::string>& body_names);
 // ("particles/name[components]:int|real") and array ("name[components]:int|real").
 std::vector<std::string> checkpoint_layout();                 // what this kessler writes
 std::vector<std::string> checkpoint_layout(const Checkpoint& c);  // what c holds
-// The layout's strings as stored in a checkpoint (string entry "layout").
+// "" if layout is expected (in any order), else what it lacks and what it has beyond it.
+std::string layout_difference(const std::vector<std::string>& layout, const std::vector<std::string>& expected);
+// The layout's entries, comma separated, as stored in a checkpoint (string entry "layout").
 inline constexpr const char* kLayoutEntry = "layout";
 // Throws InputError if c's layout is not this kessler's, naming the entries it lacks and those
 // it has that this kessler does not know; also if c declares a layout its contents do not hold.

@@ -231,6 +231,9 @@ PetscErrorCode WriteCheckpoint(AppCtx* ctx, double time, long step) {
   c.arrays.push_back(integer_array("grace_pairs", 3, std::move(grace)));
   c.arrays.push_back(real_array("list_positions", 3, std::move(list_xyz)));
   c.arrays.push_back(real_array("list_radii", 1, std::move(list_h)));
+  // What is written here is what the layout declares (a restart checks the file against it).
+  const std::string layout_error = layout_difference(checkpoint_layout(c), checkpoint_layout());
+  if (!layout_error.empty()) throw std::logic_error("WriteCheckpoint: the checkpoint differs from its layout: " + layout_error);
 
   const std::string dir = ctx->config.output_dir;
   const std::string path = (std::filesystem::path(dir) / checkpoint_file_name(step)).string();

@@ -282,6 +282,14 @@ std::vector<std::string> checkpoint_layout(const Checkpoint& c) {
   return out;
 }
 
+std::string layout_difference(const std::vector<std::string>& layout, const std::vector<std::string>& expected) {
+  const auto missing = lacking(expected, layout), extra = lacking(layout, expected);
+  std::string what;
+  if (!missing.empty()) what += "it lacks " + listed(missing);
+  if (!extra.empty()) what += (what.empty() ? "" : "; ") + std::string("it has ") + listed(extra) + ", which this kessler does not write";
+  return what;
+}
+
 void check_checkpoint_layout(const Checkpoint& c, const std::string& path) {
   const std::vector<std::string> held = checkpoint_layout(c);
   std::vector<std::string> saved = held;
@@ -298,13 +306,9 @@ void check_checkpoint_layout(const Checkpoint& c, const std::string& path) {
                        (absent.empty() || unnamed.empty() ? "" : "; ") +
                        (unnamed.empty() ? "" : "it holds entries its layout does not name: " + listed(unnamed)));
   }
-  const std::vector<std::string> expected = checkpoint_layout();
-  const auto missing = lacking(expected, saved), extra = lacking(saved, expected);
-  if (missing.empty() && extra.empty()) return;
-  std::string what;
-  if (!missing.empty()) what += "it lacks " + listed(missing);
-  if (!extra.empty()) what += (what.empty() ? "" : "; ") + std::string("it has ") + listed(extra) + ", which this kessler does not write";
-  throw InputError("-kessler_restart " + path + ": the checkpoint's layout is not this kessler's (written by another version?): " + what);
+  const std::string what = layout_difference(saved, checkpoint_layout());
+  if (!what.empty())
+    throw InputError("-kessler_restart " + path + ": the checkpoint's layout is not this kessler's (written by another version?): " + what);
 }
 
 void save_records(const AppCtx& ctx, Checkpoint* c) {
