@@ -121,6 +121,9 @@ TEST(Records, EveryFieldHasANameAndTheNamesAreUnique) {
 TEST(Records, BalanceRoundTrip) {
   EnergyBalance b;
   const auto& r = balance_record();
+  // Every member of EnergyBalance (8-byte numbers) is a field of the table: a member added to
+  // the struct but not to balance_record would be neither reduced over the ranks nor saved.
+  EXPECT_EQ(sizeof(EnergyBalance), r.size() * sizeof(double));
   for (std::size_t k = 0; k < r.size(); ++k) r[k].set(b, sample(k));
   // Every member of EnergyBalance is a field: the total follows from them.
   EXPECT_EQ(b.total(), sample(0) + sample(1) + sample(2) + sample(3));
