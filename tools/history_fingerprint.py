@@ -2,7 +2,7 @@
 """Fingerprints of the history of the refactor's test scenes (a change that should not move any
 result must leave every line the same).
 
-    /usr/bin/python3 tools/history_fingerprint.py [build/kessler] [--save DIR] [--compare DIR]
+    /usr/bin/python3 tools/history_fingerprint.py [build/kessler] [--save DIR] [--compare DIR] [--options "..."]
 
 Runs `runs/collision.opts` (whole), `runs/oblique_small.opts` (300 steps, lattice and bonded),
 the default scene (0.3 us) and the 10k benchmark (300 steps), and prints the sha256 of each
@@ -42,6 +42,7 @@ def main():
     ap.add_argument("--save", help="directory to keep the history files in")
     ap.add_argument("--compare", help="directory of saved history files to compare with")
     ap.add_argument("--only", help="comma-separated case names")
+    ap.add_argument("--options", default="", help="kessler options added to every case (e.g. a new option at its old value)")
     args = ap.parse_args()
     names = cases()
     if args.only:
@@ -50,7 +51,7 @@ def main():
     for name, opts in names.items():
         with tempfile.TemporaryDirectory() as work:
             out = os.path.join(work, "out")
-            cmd = [args.kessler] + opts + ["-kessler_output_dir", out, "-kessler_progress_interval", "0"]
+            cmd = [args.kessler] + opts + args.options.split() + ["-kessler_output_dir", out, "-kessler_progress_interval", "0"]
             r = subprocess.run(cmd, cwd=work, capture_output=True, text=True)
             if r.returncode != 0:
                 print(f"{name}: exit {r.returncode}\n{r.stderr[-2000:]}")

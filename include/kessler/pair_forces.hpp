@@ -31,8 +31,10 @@ struct PairCoefficients {
   // zeta_t, damping of a pressed contact's tangential relative velocity (fraction of the same
   // critical damping), capped at contact_friction times the pair's normal penalty force (a
   // Coulomb limit, so fast sliding feels friction, not a viscosity that grows with the speed).
-  // Two lattices that meet corner on corner are laterally unstable under pressure (a central
-  // force on a stacked pair pushes an offset further); the damper keeps that mode from growing.
+  // It acts between particles of different bodies only: two lattices that meet corner on corner
+  // are laterally unstable under pressure (a central force on a stacked pair pushes an offset
+  // further) and the damper keeps that mode from growing; within a body it would be a shear
+  // viscosity on every contact (it damped a standing acoustic wave of a contact lattice by 4x).
   double contact_tangential_damping = 0;
   double contact_friction = 0;
 };
@@ -77,6 +79,7 @@ struct PairSide {
   double theta;      // temperature
   ContactModulus modulus;
   double mass = 0;   // for the contact damping
+  int body = -1;     // the tangential contact damping acts between different bodies only
 };
 
 struct PairResult {
@@ -163,7 +166,7 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
     out.dissipation += nu * w * w;
     out.viscosity += nu;
   }
-  if (contact && delta > 0 && coef.contact_tangential_damping > 0) {
+  if (contact && delta > 0 && coef.contact_tangential_damping > 0 && a.body != b.body) {
     const Eigen::Vector3d slip = (vi - vj) - w * e;  // tangential relative velocity
     const double slip2 = slip.squaredNorm();
     const double onset = std::min(1.0, delta / (coef.contact_damping_onset * contact_reach));

@@ -376,8 +376,9 @@ ModelSettings ReadModelCoefficients(OptionReader& opt, RunConfig& cfg, bool* rep
   ms.pair.contact_damping = opt.nonnegative("kessler_contact_damping", report ? 0.0 : 0.015, "",
                                             "zeta, damping of a pressed contact as a fraction of critical (its energy goes to entropy); "
                                             "the contact step is (zeta/0.05)^(1/3) / omega within [1/(2 omega), 1/omega] (method.md §7)");
-  ms.pair.contact_tangential_damping = opt.nonnegative("kessler_contact_tangential_damping", 0.0, "",
-                                                       "zeta_t, damping of a pressed contact's tangential relative velocity as a fraction of critical (its energy goes to entropy)");
+  ms.pair.contact_tangential_damping = opt.nonnegative("kessler_contact_tangential_damping", report ? 0.0 : 1.0, "",
+                                                       "zeta_t, damping of a pressed contact's tangential relative velocity as a fraction of critical (its energy goes to entropy; "
+                                                       "keeps lattices that meet corner on corner from sliding apart, method.md §6)");
   ms.pair.contact_friction = opt.nonnegative("kessler_contact_friction", 0.1, "",
                                              "Coulomb cap of the tangential contact damping: at most this times the pair's normal penalty force");
   ms.skin = as_run_control(opt, cfg, [&] { return opt.positive("kessler_skin", ms.skin, "", "Verlet skin of the neighbour list, fraction of the largest reference radius (results agree to round-off for any skin)"); });

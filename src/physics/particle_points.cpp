@@ -105,7 +105,8 @@ bool ParticlePoints::evaluate_particle(const ParticleView& view, const double* x
                       rho * cs * th.cv * area,
                       th.theta,
                       contact_modulus(mm.bulk_modulus, mm.modulus_exponent, h0, F, settings_.pair.stiffening),
-                      m};
+                      m,
+                      view.body[i]};
   if (settings_.pair.contact_stiffness_strength > 0 && (view.flags[i] & flag::strength)) {
     // A particle of a body with strength: its half of a contact spring takes that body's c3.
     const double r = settings_.pair.contact_stiffness_strength / settings_.pair.contact_stiffness;

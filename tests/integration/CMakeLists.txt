@@ -31,4 +31,4 @@ endforeach()
 # Validation runs whose targets the particle model does not meet yet (docs/validation.md, "Known
 # deviations"): not part of the suite; run one by hand with
 #   /usr/bin/python3 tests/integration/test_sod.py --kessler build/kessler --runs runs --workdir /tmp/sod
-set_tests_properties(program_sod program_strong_shock_wide PROPERTIES DISABLED TRUE LABELS known_deviation)
+set_tests_properties(program_sod PROPERTIES DISABLED TRUE LABELS known_deviation)

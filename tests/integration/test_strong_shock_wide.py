@@ -1,10 +1,9 @@
-"""Strong planar shock, al6061t6 onto al6061t6 at 8 km/s (117 GPa) as a wide plate pair (quarter
-model, free lateral edges 25 cells from the axis, a = 0.04 cm, shock run 16 cells), the checks of
-test_strong_shock.py. A known deviation (docs/validation.md): the column meets them, but in the
-wide plate the impact interface, where the two bodies' lattices meet corner on corner, slips
-sideways by most of a cell after about 0.5 us and releases the shock (particle velocity -7 to
--10 %, elements failing in the compression). Not part of the suite; run it by hand with
-  /usr/bin/python3 tests/integration/test_strong_shock_wide.py --kessler build/kessler --runs runs --workdir /tmp/wide"""
+"""Strong planar shock, al6061t6 onto al6061t6 at 8 km/s (117 GPa, both bodies melt) as a wide
+plate pair (quarter model, free lateral edges 25 cells from the axis, a = 0.04 cm, shock run 16
+cells), the checks of test_strong_shock.py. The two lattices meet corner on corner; without the
+tangential contact damping (method.md §6) the interface pairs slide apart from round-off after
+0.4 us and release the shock (particle velocity -7.6 %, pressure -11 %, 122 elements failed in
+the compression), so this test fails with -kessler_contact_tangential_damping 0."""
 import kessler_testlib as kt
 
 k = kt.parse_args()

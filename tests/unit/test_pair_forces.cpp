@@ -257,9 +257,10 @@ TEST(PairInteraction, ContactDampingDissipatesAndStabilizesRK2AtItsStep) {
 }
 
 
-// Tangential contact damping (method.md §6): it opposes the tangential relative velocity at
-// 2 zeta_t sqrt(k m_i m_j / (m_i + m_j)), never more than the Coulomb cap mu k delta; it leaves
-// the normal motion alone, dissipates exactly the work of its force, and acts only in contact.
+// Tangential contact damping (method.md §6): between two bodies it opposes the tangential
+// relative velocity at 2 zeta_t sqrt(k m_i m_j / (m_i + m_j)), never more than the Coulomb cap
+// mu k delta; it leaves the normal motion alone, dissipates exactly the work of its force, and
+// acts only in contact and only across bodies.
 TEST(PairInteraction, TangentialContactDampingOpposesSlipUpToTheFrictionCap) {
   PairCoefficients coef;
   coef.contact_xi = touching_contact_factor();
@@ -270,6 +271,7 @@ TEST(PairInteraction, TangentialContactDampingOpposesSlipUpToTheFrictionCap) {
   auto [a, b] = pressed_pair(0.02);
   PairSide sa = side_of(a, coef), sb = side_of(b, coef);
   sa.mass = 3e-5, sb.mass = 7e-5;
+  sa.body = 0, sb.body = 1;  // an interface pair
   const Eigen::Vector3d e = (a.c - b.c).normalized();
   const Eigen::Vector3d t = e.unitOrthogonal();
   const double k = pair_stiffness(sa.modulus.a, sb.modulus.a, coef).k;
@@ -300,6 +302,9 @@ TEST(PairInteraction, TangentialContactDampingOpposesSlipUpToTheFrictionCap) {
   EXPECT_LT(f.norm(), 1e-12 * r.force_i.norm());
   const Eigen::Vector3d apart = b.c + 1.01 * touching_contact_factor() * (a.F * a.h0 + b.F * b.h0) * e;
   EXPECT_EQ(damping(b.v + slow * t, apart, r).norm(), 0.0);
+  // Within one body it does not act.
+  sb.body = 0;
+  EXPECT_EQ(damping(b.v + fast * t, a.c, r).norm(), 0.0);
 }
 
 }  // namespace
