@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "kessler/hydro_model.hpp"
+#include "kessler/hybrid_model.hpp"
 #include "kessler/options.hpp"
 #include "kessler/output.hpp"
 #include "kessler/scene.hpp"
@@ -123,7 +123,7 @@ struct AppCtx {
   MPI_Comm comm = MPI_COMM_WORLD;
   OptionReader options;
   RunConfig config;
-  std::unique_ptr<HydroModel> model;
+  std::unique_ptr<HybridModel> model;
   std::vector<BodyReport> body_reports;
 
   DM swarm = nullptr;

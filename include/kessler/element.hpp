@@ -56,7 +56,7 @@
 //   W_vol = sum_j 1/2 V0^(j) K [(1 - D) <r_j>^2 + <-r_j>^2]  VolumeLaw::two_sided
 // <x> = max(x, 0). Both are C1 at r_j = 0. The two-sided form binds the particle Jacobians to
 // the lattice volume in compression too (damage weakens only its tension side), so the particle
-// EOS carries the body's volumetric response in any strain state; see hydro_model.hpp.
+// EOS carries the body's volumetric response in any strain state; see hybrid_model.hpp.
 //
 // Forces are the exact analytic gradients: centre_force[a] = -dW/dx_a (W = W_dev + W_vol),
 // stretch_force[k] = -dW/dF_k (only W_vol depends on the stretches). They sum to zero (internal
@@ -77,7 +77,7 @@
 // deviatoric_energy. Zero for linear fields, objective; without it the body centre sits in a
 // spring of stiffness K a / 36 (the corners' patch volumes) and resonates with shear waves.
 // It yields (relax_centre_tie) so that plastic flow does not store energy in it, at a stretch
-// set by the element's yield stress plus a friction on its pressure (HydroModel).
+// set by the element's yield stress plus a friction on its pressure (HybridModel).
 //
 // Cost (one call, 2-core EPYC, -O3 -march=x86-64-v2): ~270 ns centroid, ~540 ns full (~360 ns
 // full with -march=x86-64-v3, which element.cpp builds as a second version the loader picks on

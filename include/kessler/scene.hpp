@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "kessler/hydro_model.hpp"
+#include "kessler/hybrid_model.hpp"
 #include "kessler/scene_geometry.hpp"
 
 namespace kessler {
@@ -52,7 +52,7 @@ struct BodyReport {
 // Generate the particles of every body. Pressurized bodies (a gas, or a solid away from its
 // reference temperature) start at the stretch where the EOS force on F balances the contact
 // force of an interior particle, so the run starts without a spurious transient.
-ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroModel& model,
+ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HybridModel& model,
                             std::vector<BodyReport>* report);
 
 // Stretch at which an interior particle of a uniform BCC body of spacing a is in equilibrium

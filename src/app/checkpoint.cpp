@@ -17,7 +17,7 @@ namespace kessler {
 
 namespace {
 
-std::string material_names(const HydroModel& model) {
+std::string material_names(const HybridModel& model) {
   std::vector<std::string> names;
   for (const auto& mm : model.materials()) names.push_back(mm.material.name);
   return join(names, ",");

@@ -621,7 +621,7 @@ void MakeModel(AppCtx* ctx, const std::vector<Material>& materials,
     models.back().failure = failures[k];
   }
   try {
-    ctx->model = std::make_unique<HydroModel>(std::move(models), ms, MirrorImages(planes));
+    ctx->model = std::make_unique<HybridModel>(std::move(models), ms, MirrorImages(planes));
   } catch (const std::invalid_argument& e) {
     throw InputError(e.what());
   }

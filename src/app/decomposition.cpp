@@ -60,7 +60,7 @@ struct Ranges {
 };
 
 // An element extent measured elsewhere (>= 0) is taken as it is.
-Ranges local_ranges(const HydroModel& model, const ParticleView& v, const double* X, bool owned_only,
+Ranges local_ranges(const HybridModel& model, const ParticleView& v, const double* X, bool owned_only,
                     double measured_extent = -1) {
   Ranges r;
   const double xi = std::max(1.0, model.settings().pair.contact_xi);

@@ -38,7 +38,7 @@ static PetscErrorCode WriteParticleFrameUnlogged(AppCtx* ctx, double time, long 
     if (v.is_owned(i)) rows.push_back(i);
   const std::size_t n = rows.size();
   ctx->model->evaluate_thermo(v, x);
-  const HydroModel::Thermo& th = ctx->model->thermo();
+  const HybridModel::Thermo& th = ctx->model->thermo();
   std::vector<double> pos(3 * n), vel(3 * n), rho(n), P(n), T(n), e(n);
   std::vector<long long> id(n);
   std::vector<int> material(n), body(n);
@@ -58,7 +58,7 @@ static PetscErrorCode WriteParticleFrameUnlogged(AppCtx* ctx, double time, long 
     body[k] = v.body[i];
   }
   // Strength output where the scene has elements.
-  HydroModel::ElementFields ef;
+  HybridModel::ElementFields ef;
   bool strength = false;
   for (const auto& b : ctx->config.bodies) strength = strength || b.strength;
   if (strength) {

@@ -17,7 +17,7 @@ constexpr double bytes_per_particle = 2048;
 PetscErrorCode CreateScene(AppCtx* ctx) {
   PetscFunctionBeginUser;
   const RunConfig& cfg = ctx->config;
-  HydroModel& model = *ctx->model;
+  HybridModel& model = *ctx->model;
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(ctx->comm, &rank));
   if (!cfg.restart.empty()) {
@@ -77,7 +77,7 @@ PetscErrorCode CreateScene(AppCtx* ctx) {
   if (particles.size() == 0) throw InputError("the scene has no particles (check -scene_bodies)");
 
   // Bodies must not overlap at start: no pair may be pressed into contact.
-  const HydroModel::Overlap o = model.max_body_overlap(particles.view(), particles.state.data());
+  const HybridModel::Overlap o = model.max_body_overlap(particles.view(), particles.state.data());
   if (o.relative > 1e-6) {
     const std::string a = cfg.body_names[particles.body[o.i]], b = cfg.body_names[particles.body[o.j]];
     std::ostringstream s;

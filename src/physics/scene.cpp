@@ -58,7 +58,7 @@ double equilibrium_stretch(const MaterialModel& mm, const PairCoefficients& coef
   return 0.5 * (lo + hi);
 }
 
-ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HydroModel& model,
+ParticleSet build_particles(const std::vector<BodySpec>& bodies, const HybridModel& model,
                             std::vector<BodyReport>* report) {
   ParticleSet set;
   const MirrorImages& mirrors = model.mirrors();

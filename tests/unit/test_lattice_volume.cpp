@@ -12,7 +12,7 @@
 #include <random>
 
 #include "kessler/element.hpp"
-#include "kessler/hydro_model.hpp"
+#include "kessler/hybrid_model.hpp"
 #include "kessler/scene.hpp"
 
 namespace kessler {
@@ -25,10 +25,10 @@ ModelSettings lattice_settings() {
   return s;
 }
 
-HydroModel lattice_model(const Material& mat, MirrorImages mirrors = MirrorImages()) {
+HybridModel lattice_model(const Material& mat, MirrorImages mirrors = MirrorImages()) {
   std::vector<MaterialModel> mm;
   mm.emplace_back(mat);
-  return HydroModel(std::move(mm), lattice_settings(), std::move(mirrors));
+  return HybridModel(std::move(mm), lattice_settings(), std::move(mirrors));
 }
 
 BodySpec block(Eigen::Vector3d size, Eigen::Vector3d centre, double a) {
@@ -191,7 +191,7 @@ TEST(LatticeVolume, CentreTieOffsetRestsInTheDeformedFrameAndReturnsRadially) {
 // jostled, squeezed, heated, moving and with flowed centre ties; and the plate's elements opened
 // by a stretch.
 struct Scene {
-  std::unique_ptr<HydroModel> model;
+  std::unique_ptr<HybridModel> model;
   ParticleSet set;
 };
 Scene impact_scene(const std::vector<SymmetryPlane>& planes, bool ball_strength = true) {
@@ -199,7 +199,7 @@ Scene impact_scene(const std::vector<SymmetryPlane>& planes, bool ball_strength 
   std::vector<MaterialModel> mm;
   mm.emplace_back(builtin_material("al6061t6"));
   mm.emplace_back(builtin_material("cu_ofhc"));
-  s.model = std::make_unique<HydroModel>(std::move(mm), lattice_settings(), MirrorImages(planes));
+  s.model = std::make_unique<HybridModel>(std::move(mm), lattice_settings(), MirrorImages(planes));
   BodySpec plate = block({0.36, 0.36, 0.09}, {0, 0, -0.045}, 0.03);
   plate.geometry.name = "plate";
   BodySpec ball;
@@ -233,7 +233,7 @@ Scene impact_scene(const std::vector<SymmetryPlane>& planes, bool ball_strength 
   return s;
 }
 
-double energy_rate(HydroModel& model, const ParticleSet& set, const std::vector<double>& rate, double eps) {
+double energy_rate(HybridModel& model, const ParticleSet& set, const std::vector<double>& rate, double eps) {
   std::vector<double> plus = set.state, minus = set.state;
   for (std::size_t k = 0; k < plus.size(); ++k) {
     plus[k] += eps * rate[k];
@@ -286,7 +286,7 @@ TEST(LatticeVolume, RightHandSideConservesEnergyWithAHydrodynamicBall) {
 }
 
 TEST(LatticeVolume, BodyInItsReferenceStateStaysAtRest) {
-  HydroModel model = lattice_model(builtin_material("al6061t6"));
+  HybridModel model = lattice_model(builtin_material("al6061t6"));
   ParticleSet set = build_particles({block({0.2, 0.16, 0.12}, {0.01, 0, 0}, 0.02)}, model, nullptr);
   std::vector<double> rate(set.state.size());
   ASSERT_TRUE(model.rhs(set.view(), set.state.data(), rate.data()));
@@ -303,7 +303,7 @@ TEST(LatticeVolume, BodyInItsReferenceStateStaysAtRest) {
 
 // A plate one cell thick: one layer of 4 x 4 cubes, every particle in an element, at rest.
 TEST(LatticeVolume, PlateOneCellThickIsOneLayerOfCubesAtRest) {
-  HydroModel model = lattice_model(builtin_material("al6061t6"));
+  HybridModel model = lattice_model(builtin_material("al6061t6"));
   ParticleSet set = build_particles({block({0.1, 0.1, 0.025}, {0, 0, 0}, 0.025)}, model, nullptr);
   EXPECT_EQ(set.size(), 5u * 5u * 2u + 4u * 4u);
   std::vector<double> rate(set.state.size());
@@ -318,8 +318,8 @@ TEST(LatticeVolume, PlateOneCellThickIsOneLayerOfCubesAtRest) {
 
 // The half model (plane x = 0) gives every particle the full model's rates.
 TEST(LatticeVolume, HalfModelMatchesFullModel) {
-  HydroModel full = lattice_model(builtin_material("al6061t6"));
-  HydroModel half = lattice_model(builtin_material("al6061t6"), MirrorImages({{0, 0.0, 1}}));
+  HybridModel full = lattice_model(builtin_material("al6061t6"));
+  HybridModel half = lattice_model(builtin_material("al6061t6"), MirrorImages({{0, 0.0, 1}}));
   BodySpec ball;
   ball.geometry.name = "ball";
   ball.geometry.shape = "sphere";
@@ -389,9 +389,9 @@ double confined_energy(const Material& mat, double a, int cells, double eps) {
     }
     return p;
   };
-  HydroModel reference = lattice_model(mat, MirrorImages(planes(L)));
+  HybridModel reference = lattice_model(mat, MirrorImages(planes(L)));
   ParticleSet set = build_particles({block({L, L, L}, {L / 2, L / 2, L / 2}, a)}, reference, nullptr);
-  HydroModel model = lattice_model(mat, MirrorImages(planes(L * (1 - eps))));
+  HybridModel model = lattice_model(mat, MirrorImages(planes(L * (1 - eps))));
   for (std::size_t i = 0; i < set.size(); ++i)
     for (int d = 0; d < 3; ++d) set.state[i * state::block + d] *= 1 - eps;
   model.follow_lattice(set.view(), set.state.data());
@@ -431,7 +431,7 @@ TEST(LatticeVolume, ParticlesLeaveTheLatticeWithoutEnergyAppearing) {
     mm[0].failure.failure_plastic_strain = 0;
     mm[0].failure.max_deviatoric_eigenvalue = FailureParameters::off;
     mm[0].failure.failure_shear_stress = FailureParameters::off;
-    HydroModel model(std::move(mm), lattice_settings(), MirrorImages());
+    HybridModel model(std::move(mm), lattice_settings(), MirrorImages());
     ParticleSet set = build_particles({block({0.1, 0.1, 0.1}, {0, 0, 0}, 0.025)}, model, nullptr);
     for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= squeeze;
     const ParticleView view = set.view();
@@ -479,7 +479,7 @@ TEST(LatticeVolume, CentreTieYieldsWithItsEnergyKeptAsEntropy) {
     mm[0].failure.failure_shear_stress = FailureParameters::off;
     ModelSettings settings = lattice_settings();
     settings.lattice_tie_yield = tie_yield;
-    HydroModel model(std::move(mm), settings, MirrorImages());
+    HybridModel model(std::move(mm), settings, MirrorImages());
     ParticleSet set = build_particles({block({0.1, 0.1, 0.1}, {0, 0, 0}, 0.025)}, model, nullptr);
     std::mt19937 gen(3);
     std::uniform_real_distribution<double> u(-1, 1);
@@ -529,7 +529,7 @@ TEST(LatticeVolume, FailureIsJudgedOnTheStressTheFlowLeaves) {
     mm[0].failure = default_failure_parameters(al);
     ModelSettings settings = lattice_settings();
     settings.failure_after_flow = after_flow;
-    HydroModel model(std::move(mm), settings, MirrorImages());
+    HybridModel model(std::move(mm), settings, MirrorImages());
     ParticleSet set = build_particles({block({0.1, 0.1, 0.1}, {0, 0, 0}, 0.025)}, model, nullptr);
     const double gamma = 2 * al.Ymax / al.G0;  // simple shear: tau = G gamma
     for (std::size_t i = 0; i < set.size(); ++i)

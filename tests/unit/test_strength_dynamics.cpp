@@ -8,7 +8,7 @@
 #include <cstring>
 #include <random>
 
-#include "kessler/hydro_model.hpp"
+#include "kessler/hybrid_model.hpp"
 #include "kessler/scene.hpp"
 
 namespace kessler {
@@ -69,7 +69,7 @@ ShakeRun shake(Quadrature quadrature, int steps) {
   ModelSettings settings;
   settings.pair.contact_xi = touching_contact_factor();
   settings.quadrature = quadrature;
-  HydroModel model(std::move(mm), settings, MirrorImages());
+  HybridModel model(std::move(mm), settings, MirrorImages());
   const BodySpec block = strength_block();
   ParticleSet set = build_particles({block}, model, nullptr);
   const ParticleSet reference = set;
@@ -138,7 +138,7 @@ TEST(StrengthDynamics, PlasticFlowAndDamageKeepTotalEnergy) {
     ModelSettings settings;
     settings.pair.contact_xi = touching_contact_factor();
     std::vector<MaterialModel> copy = mm;
-    HydroModel model(std::move(copy), settings,
+    HybridModel model(std::move(copy), settings,
                      planes ? MirrorImages({{0, 0.0, 1}}) : MirrorImages());
     const BodySpec block = strength_block();
     ParticleSet set = build_particles({block}, model, nullptr);
@@ -172,7 +172,7 @@ TEST(StrengthDynamics, PlasticFlowAndDamageKeepTotalEnergy) {
   mm[0].failure.failure_shear_stress = FailureParameters::off;
   ModelSettings settings;
   settings.pair.contact_xi = touching_contact_factor();
-  HydroModel model(std::move(mm), settings, MirrorImages());
+  HybridModel model(std::move(mm), settings, MirrorImages());
   const BodySpec block = strength_block();
   ParticleSet set = build_particles({block}, model, nullptr);
   for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= 1.02;
@@ -203,7 +203,7 @@ TEST(StrengthDynamics, PlasticFlowAndDamageKeepTotalEnergy) {
 
 // Bonded al6061t6 elements at 5 % of its yield stress (a few % of strain yields them), failing at
 // the given plastic strain.
-HydroModel weak_aluminium_model(double failure_plastic_strain, MirrorImages mirrors) {
+HybridModel weak_aluminium_model(double failure_plastic_strain, MirrorImages mirrors) {
   Material al = builtin_material("al6061t6");
   al.Y0 = 0.05 * al.Y0;
   std::vector<MaterialModel> mm;
@@ -213,18 +213,18 @@ HydroModel weak_aluminium_model(double failure_plastic_strain, MirrorImages mirr
   mm[0].failure.failure_plastic_strain = failure_plastic_strain;
   ModelSettings settings;
   settings.pair.contact_xi = touching_contact_factor();
-  return HydroModel(std::move(mm), settings, std::move(mirrors));
+  return HybridModel(std::move(mm), settings, std::move(mirrors));
 }
 
 // The strength block with its positions scaled by `squeeze` along x.
-ParticleSet squeezed_block(HydroModel& model, double squeeze) {
+ParticleSet squeezed_block(HybridModel& model, double squeeze) {
   ParticleSet set = build_particles({strength_block()}, model, nullptr);
   for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= squeeze;
   return set;
 }
 
 // `steps` element updates at fixed positions; the counts summed.
-ElementUpdate hold(HydroModel& model, ParticleSet& set, int steps) {
+ElementUpdate hold(HybridModel& model, ParticleSet& set, int steps) {
   ElementUpdate sum;
   const ParticleView view = set.view();
   for (int step = 0; step < steps; ++step) {
@@ -241,7 +241,7 @@ ElementUpdate hold(HydroModel& model, ParticleSet& set, int steps) {
 // same, those pairs stay out of contact (grace) and no energy appears; once the particles have
 // separated their grace ends.
 TEST(StrengthDynamics, ErosionThatCannotPayKeepsOpenedPairsOutOfContactUntilTheySeparate) {
-  HydroModel model = weak_aluminium_model(0.0, MirrorImages());
+  HybridModel model = weak_aluminium_model(0.0, MirrorImages());
   ParticleSet set = squeezed_block(model, 0.75);  // second neighbours at 0.75 a
   const ParticleView view = set.view();
   const EnergyBalance b0 = model.balance(view, set.state.data());
@@ -266,7 +266,7 @@ TEST(StrengthDynamics, ErosionThatCannotPayKeepsOpenedPairsOutOfContactUntilThey
 TEST(StrengthDynamics, ReleaseOfErodedElementsAtASymmetryPlaneKeepsEnergy) {
   for (double squeeze : {0.75, 0.85}) {
     SCOPED_TRACE("squeezed to " + std::to_string(squeeze));
-    HydroModel model = weak_aluminium_model(0.0, MirrorImages({{0, 0.0, 1}}));
+    HybridModel model = weak_aluminium_model(0.0, MirrorImages({{0, 0.0, 1}}));
     ParticleSet set = squeezed_block(model, squeeze);
     const ParticleView view = set.view();
     const EnergyBalance b0 = model.balance(view, set.state.data());
@@ -288,7 +288,7 @@ TEST(StrengthDynamics, ReleaseOfErodedElementsAtASymmetryPlaneKeepsEnergy) {
 TEST(StrengthDynamics, AStretchedErodedElementReleasesAtOnceWithItsOverlapInGrace) {
   for (double scale : {1.1, 3.0}) {
     SCOPED_TRACE("expanded by " + std::to_string(scale));
-    HydroModel model = weak_aluminium_model(0.5, MirrorImages());
+    HybridModel model = weak_aluminium_model(0.5, MirrorImages());
     const BodySpec block = strength_block();
     ParticleSet set = build_particles({block}, model, nullptr);
     const std::vector<int> local = local_of_id(set);
@@ -339,8 +339,8 @@ TEST(StrengthDynamics, AnOwnerOfPartOfTheLatticeUpdatesItsParticlesAsTheWholeDoe
   // The owner holds the two cell columns at low x, or at high x (elements before and after
   // its own in the order of the update); the rest are its ghosts.
   for (const double side : {-1.0, 1.0}) {
-    HydroModel whole = weak_aluminium_model(0.0, MirrorImages());
-    HydroModel part = weak_aluminium_model(0.0, MirrorImages());
+    HybridModel whole = weak_aluminium_model(0.0, MirrorImages());
+    HybridModel part = weak_aluminium_model(0.0, MirrorImages());
     ParticleSet set = build_particles({block}, whole, nullptr);
     for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= 0.75;
     const ParticleView view = set.view();
@@ -394,7 +394,7 @@ TEST(StrengthDynamics, AnOwnerOfPartOfTheLatticeUpdatesItsParticlesAsTheWholeDoe
 // yielded, failed or stayed elastic.
 TEST(StrengthDynamics, ReusedElementResponsesGiveTheSameRightHandSide) {
   auto model_of = [] { return weak_aluminium_model(0.005, MirrorImages({{0, 0.0, 1}})); };
-  HydroModel cached = model_of();
+  HybridModel cached = model_of();
   const BodySpec block = strength_block();
   ParticleSet set = build_particles({block}, cached, nullptr);
   std::mt19937 gen(5);
@@ -414,7 +414,7 @@ TEST(StrengthDynamics, ReusedElementResponsesGiveTheSameRightHandSide) {
     const std::size_t hits = cached.element_cache_hits();
     ASSERT_TRUE(cached.rhs(view, set.state.data(), reused.data()));
     EXPECT_GT(cached.element_cache_hits(), hits);
-    HydroModel reference = model_of();
+    HybridModel reference = model_of();
     ASSERT_TRUE(reference.rhs(view, set.state.data(), fresh.data()));
     EXPECT_EQ(reference.element_cache_hits(), 0u);
     EXPECT_EQ(std::memcmp(reused.data(), fresh.data(), sizeof(double) * fresh.size()), 0) << "step " << step;
@@ -428,13 +428,13 @@ TEST(StrengthDynamics, ReusedElementResponsesGiveTheSameRightHandSide) {
 // pairs are in grace at the checkpoint: a new model that forgets them does not go on the same.
 TEST(StrengthDynamics, RestoredModelContinuesBitForBit) {
   auto model_of = [] { return weak_aluminium_model(0.0, MirrorImages({{1, 0.0, 1}})); };
-  HydroModel saved = model_of();
+  HybridModel saved = model_of();
   BodySpec block = strength_block();
   block.geometry.center = Eigen::Vector3d(0, 0.05, 0);
   ParticleSet set = build_particles({block}, saved, nullptr);
   for (std::size_t i = 0; i < set.size(); ++i) set.state[i * state::block + 0] *= 0.82;
   const ParticleView view = set.view();
-  auto steps = [&](HydroModel& model, std::vector<double>& X, int count, std::size_t* eroded) {
+  auto steps = [&](HybridModel& model, std::vector<double>& X, int count, std::size_t* eroded) {
     std::vector<double> k1(X.size()), k2(X.size()), stage(X.size());
     for (int n = 0; n < count; ++n) {
       ASSERT_TRUE(model.rhs(view, X.data(), k1.data())) << model.trouble().criterion << " " << model.trouble().value;
@@ -457,11 +457,11 @@ TEST(StrengthDynamics, RestoredModelContinuesBitForBit) {
   std::vector<double> original = X, restored = X, forgetful = X;
   std::size_t after = 0, after_restored = 0, after_forgetful = 0;
   steps(saved, original, 200, &after);
-  HydroModel restarted = model_of();
+  HybridModel restarted = model_of();
   restarted.restore_list(view, restored.data(), list_xyz, list_h);
   restarted.restore_grace(grace);
   steps(restarted, restored, 200, &after_restored);
-  HydroModel fresh = model_of();
+  HybridModel fresh = model_of();
   fresh.restore_list(view, forgetful.data(), list_xyz, list_h);
   steps(fresh, forgetful, 200, &after_forgetful);
   std::printf("eroded %zu of 64 before the checkpoint; %zu pairs in grace there, %zu at the end\n", eroded, grace.size(),

@@ -9,7 +9,7 @@
 #include <map>
 #include <random>
 
-#include "kessler/hydro_model.hpp"
+#include "kessler/hybrid_model.hpp"
 #include "kessler/scene.hpp"
 #include "kessler/units.hpp"
 
@@ -18,7 +18,7 @@ namespace {
 
 Material builtin(const std::string& name) { return builtin_material(name); }
 
-std::unique_ptr<HydroModel> make_model(const std::vector<Material>& materials,
+std::unique_ptr<HybridModel> make_model(const std::vector<Material>& materials,
                                        const std::vector<SymmetryPlane>& planes = {},
                                        PairCoefficients coef = PairCoefficients{},
                                        ModelSettings s = ModelSettings{}) {
@@ -26,7 +26,7 @@ std::unique_ptr<HydroModel> make_model(const std::vector<Material>& materials,
   std::vector<MaterialModel> mm;
   for (const auto& m : materials) mm.emplace_back(m);
   s.pair = coef;
-  return std::make_unique<HydroModel>(std::move(mm), s, MirrorImages(planes));
+  return std::make_unique<HybridModel>(std::move(mm), s, MirrorImages(planes));
 }
 
 BodySpec sphere(const std::string& name, double d, Eigen::Vector3d c, double a, int material,
@@ -52,7 +52,7 @@ BodySpec box(const std::string& name, Eigen::Vector3d size, Eigen::Vector3d c, d
 
 // Random state near the reference: the particles are jostled, squeezed and heated, moving.
 // On-plane particles keep their plane coordinate and zero normal momentum.
-void perturb(ParticleSet& set, const HydroModel& model, unsigned seed, double amplitude = 0.05) {
+void perturb(ParticleSet& set, const HybridModel& model, unsigned seed, double amplitude = 0.05) {
   std::mt19937 gen(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   for (std::size_t i = 0; i < set.size(); ++i) {
@@ -71,10 +71,10 @@ void perturb(ParticleSet& set, const HydroModel& model, unsigned seed, double am
   }
 }
 
-void rk2_steps(HydroModel& model, ParticleSet& set, int steps, double cfl, double* max_speed);
+void rk2_steps(HybridModel& model, ParticleSet& set, int steps, double cfl, double* max_speed);
 
 // dE/dt along the flow, by central differences of the energy balance.
-double energy_rate(HydroModel& model, const ParticleSet& set, const std::vector<double>& rate, double eps) {
+double energy_rate(HybridModel& model, const ParticleSet& set, const std::vector<double>& rate, double eps) {
   std::vector<double> plus = set.state, minus = set.state;
   for (std::size_t k = 0; k < plus.size(); ++k) {
     plus[k] += eps * rate[k];
@@ -99,7 +99,7 @@ double power_scale(const ParticleSet& set, const std::vector<double>& rate) {
 }
 
 struct Scene {
-  std::unique_ptr<HydroModel> model;
+  std::unique_ptr<HybridModel> model;
   ParticleSet set;
 };
 
@@ -116,7 +116,7 @@ Scene impact_scene(const std::vector<SymmetryPlane>& planes, PairCoefficients co
   return s;
 }
 
-TEST(HydroModel, RightHandSideConservesEnergy) {
+TEST(HybridModel, RightHandSideConservesEnergy) {
   for (bool with_planes : {false, true}) {
     for (bool series : {true, false}) {
       SCOPED_TRACE(std::string(with_planes ? "half model" : "full model") + (series ? ", series" : ", parallel"));
@@ -169,7 +169,7 @@ TEST_P(ElementEnergy, RightHandSideConservesEnergy) {
 
 INSTANTIATE_TEST_SUITE_P(FullAndQuarterModel, ElementEnergy, ::testing::Bool());
 
-TEST(HydroModel, BodyWithElementsInItsReferenceStateStaysAtRest) {
+TEST(HybridModel, BodyWithElementsInItsReferenceStateStaysAtRest) {
   auto model = make_model({builtin("al6061t6")});
   BodySpec block = box("block", {0.2, 0.16, 0.12}, {0.01, 0, 0}, 0.02, 0);
   block.strength = true;
@@ -181,7 +181,7 @@ TEST(HydroModel, BodyWithElementsInItsReferenceStateStaysAtRest) {
 
 // Any non-finite entry of any particle's state row, in any slot (element variables too),
 // stops the evaluation and names that particle; a clean state evaluates.
-TEST(HydroModel, NonFiniteStateInAnySlotIsTrouble) {
+TEST(HybridModel, NonFiniteStateInAnySlotIsTrouble) {
   auto model = make_model({builtin("al6061t6")});
   BodySpec block = box("block", {0.08, 0.08, 0.08}, {0, 0, 0}, 0.02, 0);
   block.strength = true;
@@ -206,7 +206,7 @@ TEST(HydroModel, NonFiniteStateInAnySlotIsTrouble) {
   EXPECT_NE(model->trouble().criterion, "non-finite state");
 }
 
-TEST(HydroModel, EntropyProductionIsNonNegative) {
+TEST(HybridModel, EntropyProductionIsNonNegative) {
   Scene s = impact_scene({});
   perturb(s.set, *s.model, 5);
   std::vector<double> rate(s.set.state.size());
@@ -216,7 +216,7 @@ TEST(HydroModel, EntropyProductionIsNonNegative) {
   EXPECT_GT(total, 0);
 }
 
-TEST(HydroModel, PairForcesConserveLinearAndAngularMomentum) {
+TEST(HybridModel, PairForcesConserveLinearAndAngularMomentum) {
   Scene s = impact_scene({});
   perturb(s.set, *s.model, 3);
   std::vector<double> rate(s.set.state.size());
@@ -233,7 +233,7 @@ TEST(HydroModel, PairForcesConserveLinearAndAngularMomentum) {
   EXPECT_LT(torque.norm(), 1e-13 * scale.norm() * 0.3);
 }
 
-TEST(HydroModel, GalileanInvariance) {
+TEST(HybridModel, GalileanInvariance) {
   Scene s = impact_scene({});
   perturb(s.set, *s.model, 9);
   std::vector<double> rate(s.set.state.size()), moving_rate(s.set.state.size());
@@ -314,7 +314,7 @@ TEST_P(HalfModel, MatchesFullModel) {
 INSTANTIATE_TEST_SUITE_P(WithAndWithoutElements, HalfModel, ::testing::Bool());
 
 // Explicit RK2 (Heun) on the model, as TS rk 2a does.
-void rk2_steps(HydroModel& model, ParticleSet& set, int steps, double cfl, double* max_speed) {
+void rk2_steps(HybridModel& model, ParticleSet& set, int steps, double cfl, double* max_speed) {
   std::vector<double> k1(set.state.size()), k2(set.state.size()), stage(set.state.size());
   const ParticleView v = set.view();
   *max_speed = 0;
@@ -331,7 +331,7 @@ void rk2_steps(HydroModel& model, ParticleSet& set, int steps, double cfl, doubl
   }
 }
 
-TEST(HydroModel, BodyInItsReferenceStateStaysAtRest) {
+TEST(HybridModel, BodyInItsReferenceStateStaysAtRest) {
   auto model = make_model({builtin("al6061t6")});
   ParticleSet set = build_particles({box("block", {0.2, 0.16, 0.12}, {0.01, 0, 0}, 0.02, 0),
                                      sphere("ball", 0.2, {0, 0, 0.5}, 0.02, 0)},
@@ -379,7 +379,7 @@ double confined_energy(const Material& mat, PairCoefficients coef, double a, int
   settings.pair = coef;
   settings.element_bulk_coefficient = bulk_coefficient;
   settings.bonded = bonded;
-  auto model = std::make_unique<HydroModel>(std::move(mm), settings, MirrorImages(planes));
+  auto model = std::make_unique<HybridModel>(std::move(mm), settings, MirrorImages(planes));
   // Flags refer to plane order (lower x, upper x, lower y, ...): same order in both models.
   for (std::size_t i = 0; i < set.size(); ++i)
     for (int d = 0; d < 3; ++d) set.state[i * state::block + d] *= 1 - eps;
@@ -431,7 +431,7 @@ double confined_energy(const Material& mat, PairCoefficients coef, double a, int
 // c = 1. (Whole-particle mass weights would load the corners 4x: K c / (1 + 1.36 c).) The
 // bonded default (two-sided, c = 100) gives the same in compression, where the report's
 // tension-only term leaves compression to the contact lattice (0.976 K with c3 = 100).
-TEST(HydroModel, CompositeBulkModulusWithElements) {
+TEST(HybridModel, CompositeBulkModulusWithElements) {
   const double eps = 2e-4;
   const Material mat = builtin("al6061t6");
   const double K = mat.rho0 * mat.c0 * mat.c0;
@@ -459,7 +459,7 @@ TEST(HydroModel, CompositeBulkModulusWithElements) {
 // the one-sided nearest-neighbour penalty gives C44 = (c3 xi^2 / 4) K (half the bonds press,
 // half open) and no tetragonal stiffness C'. Elements add exactly mu to both; bonded elements
 // also switch off the penalty between the particles they bind, which leaves the isotropic mu.
-TEST(HydroModel, LatticeShearModuli) {
+TEST(HybridModel, LatticeShearModuli) {
   const Material mat = builtin("al6061t6");
   const double K = mat.rho0 * mat.c0 * mat.c0, mu = mat.G0;
   const double xi = touching_contact_factor(), c3 = PairCoefficients{}.contact_stiffness;
@@ -500,7 +500,7 @@ TEST(HydroModel, LatticeShearModuli) {
   }
 }
 
-TEST(HydroModel, CompositeBulkModulusInCompression) {
+TEST(HybridModel, CompositeBulkModulusInCompression) {
   const double eps = 2e-4;
   const double dv = 1 - std::pow(1 - eps, 3);
   for (const char* name : {"al6061t6", "cu_ofhc"}) {

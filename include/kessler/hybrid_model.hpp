@@ -1,4 +1,4 @@
-// The hydrodynamic particle model (method.md §1, §3 contact, §6, §7) on plain arrays, PETSc-free:
+// The hybrid particle-element model (method.md §1-§7) on plain arrays, PETSc-free:
 // the owner of its parts and the face the application uses.
 //   ParticlePoints    thermo, pair sides, mirror images and the neighbour list (particle_points.hpp)
 //   ElementResponses  which elements act, their inputs and responses (element_responses.hpp)
@@ -27,12 +27,12 @@
 
 namespace kessler {
 
-class HydroModel {
+class HybridModel {
  public:
-  HydroModel(std::vector<MaterialModel> materials, ModelSettings settings, MirrorImages mirrors);
+  HybridModel(std::vector<MaterialModel> materials, ModelSettings settings, MirrorImages mirrors);
   // The parts refer to each other and to the materials, settings and mirrors held here.
-  HydroModel(const HydroModel&) = delete;
-  HydroModel& operator=(const HydroModel&) = delete;
+  HybridModel(const HybridModel&) = delete;
+  HybridModel& operator=(const HybridModel&) = delete;
 
   // Receives begin/end of each phase (nullptr: none). Not owned.
   void set_phase_observer(PhaseObserver* observer) { observer_ = observer; }

@@ -1,4 +1,4 @@
-#include "kessler/hydro_model.hpp"
+#include "kessler/hybrid_model.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,12 +6,12 @@
 
 namespace kessler {
 
-HydroModel::HydroModel(std::vector<MaterialModel> materials, ModelSettings settings, MirrorImages mirrors)
+HybridModel::HybridModel(std::vector<MaterialModel> materials, ModelSettings settings, MirrorImages mirrors)
     : materials_(std::move(materials)), settings_(settings), mirrors_(std::move(mirrors)) {
   if (settings_.pair.contact_xi <= 0) throw std::invalid_argument("contact xi must be > 0");
 }
 
-bool HydroModel::prepare(const ParticleView& view, const double* X) {
+bool HybridModel::prepare(const ParticleView& view, const double* X) {
   elements_.size_cache(view.n);
   bool ok;
   {
@@ -23,18 +23,18 @@ bool HydroModel::prepare(const ParticleView& view, const double* X) {
   return ok;
 }
 
-void HydroModel::update_list(const ParticleView& view, const double* X) {
+void HybridModel::update_list(const ParticleView& view, const double* X) {
   const bool rebuilt = points_.update_list(view);
   if (rebuilt || contacts_.bonds_changed()) mark_bonds(view, X);
 }
 
-void HydroModel::mark_bonds(const ParticleView& view, const double* X) {
+void HybridModel::mark_bonds(const ParticleView& view, const double* X) {
   if (!contacts_.mark_elements(view, X)) return;
   if (settings_.lattice) lattice_.mark(view, X);
   contacts_.mark_pairs(view);
 }
 
-void HydroModel::restore_list(const ParticleView& view, const double* X, const std::vector<double>& xyz,
+void HybridModel::restore_list(const ParticleView& view, const double* X, const std::vector<double>& xyz,
                               const std::vector<double>& h) {
   const std::size_t n = view.n;
   if (xyz.size() != 3 * n || h.size() != n) return;  // none saved: the next evaluation builds one
@@ -46,7 +46,7 @@ void HydroModel::restore_list(const ParticleView& view, const double* X, const s
   points_.place_back(now);
 }
 
-bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
+bool HybridModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   const bool ok = prepare(view, X);
   {
     PhaseScope phase(observer_, Phase::pair_forces);
@@ -60,7 +60,7 @@ bool HydroModel::rhs(const ParticleView& view, const double* X, double* Xdot) {
   return ok && !points_.trouble().found;
 }
 
-EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
+EnergyBalance HybridModel::balance(const ParticleView& view, const double* X) {
   prepare(view, X);
   contact_energy_.assign(view.n, 0.0);
   contacts_.for_each_pair(view, lattice_.needed(), [&](int i, int j, const PairResult& r, bool real_j) {
@@ -78,7 +78,7 @@ EnergyBalance HydroModel::balance(const ParticleView& view, const double* X) {
   return b;
 }
 
-ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, double dt) {
+ElementUpdate HybridModel::update_elements(const ParticleView& view, double* X, double dt) {
   // Only materials of bodies with elements have a yield model: a hydrodynamic run skips the
   // extra thermodynamic pass this update needs.
   bool any_strength = false;
@@ -99,7 +99,7 @@ ElementUpdate HydroModel::update_elements(const ParticleView& view, double* X, d
   return material_update_.apply(view, X, dt);
 }
 
-HydroModel::ElementFields HydroModel::element_fields(const ParticleView& view, const double* X) {
+HybridModel::ElementFields HybridModel::element_fields(const ParticleView& view, const double* X) {
   prepare(view, X);
   ElementFields f;
   const std::size_t n = view.n;
@@ -139,7 +139,7 @@ HydroModel::ElementFields HydroModel::element_fields(const ParticleView& view, c
   return f;
 }
 
-HydroModel::Overlap HydroModel::max_body_overlap(const ParticleView& view, const double* X) {
+HybridModel::Overlap HybridModel::max_body_overlap(const ParticleView& view, const double* X) {
   prepare(view, X);
   Overlap o;
   const double xi = settings_.pair.contact_xi;
