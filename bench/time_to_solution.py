@@ -28,12 +28,13 @@ from benchlib import emit
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SPACING = 0.0315
-# "bonded" is the default before the lattice volume (no contact damping either).
+# "bonded" is the default before the lattice volume (no contact damping, normal or tangential).
 MODELS = {
     "lattice": ["-kessler_element_volume", "lattice"],
     "lattice_zeta0": ["-kessler_element_volume", "lattice", "-kessler_contact_damping", "0"],
-    "bonded": ["-kessler_element_volume", "bonded", "-kessler_contact_damping", "0"],
-    "bonded_rk4_cfl1.5": ["-kessler_element_volume", "bonded", "-kessler_contact_damping", "0", "-ts_type", "rk",
+    "bonded": ["-kessler_element_volume", "bonded", "-kessler_contact_damping", "0", "-kessler_contact_tangential_damping", "0"],
+    "bonded_rk4_cfl1.5": ["-kessler_element_volume", "bonded", "-kessler_contact_damping", "0",
+                          "-kessler_contact_tangential_damping", "0", "-ts_type", "rk",
                           "-ts_rk_type", "4", "-kessler_cfl", "1.5"],
 }
 

@@ -4,8 +4,8 @@
   /usr/bin/python3 tools/speed_accuracy.py [--exe build/kessler] [--out speed_accuracy]
          [--set NAME="OPTIONS" ...] [--only NAME,...] [--problems planar,collision,default]
 
-The sets: "old default" is the bonded volumetric penalty without contact damping (the default
-before the lattice volume); "lattice" the default (lattice volume, docs/method.md §2a, with the
+The sets: "old default" is the bonded volumetric penalty without contact damping, normal or
+tangential (the default before the lattice volume); "lattice" the default (lattice volume, docs/method.md §2a, with the
 contact damping of §6), "lattice zeta=0" without the damping (the contact step then 1/(2 omega)),
 "zeta=0.05" with more; "rk4", "rk3" other PETSc RK schemes at larger -kessler_cfl. Each option set runs on each problem (one kessler process at a time); the CSV has one row per
 (set, problem): steps, wall time, steps per simulated us, the mean dt / dt_acoustic, the error
@@ -38,7 +38,7 @@ sys.path.insert(0, os.path.join(ROOT, "tests", "integration"))
 import kessler_testlib as kt  # noqa: E402
 
 LATTICE = "-kessler_element_volume lattice"  # the default, named so that the sets read alike
-OLD = "-kessler_element_volume bonded -kessler_contact_damping 0"
+OLD = "-kessler_element_volume bonded -kessler_contact_damping 0 -kessler_contact_tangential_damping 0"
 SETS = {
     "old default": OLD,
     "old default rk4 cfl1.5": OLD + " -ts_rk_type 4 -kessler_cfl 1.5",

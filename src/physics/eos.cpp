@@ -11,15 +11,19 @@
 
 namespace kessler {
 
-// The registered equations of state, each defined in its src/physics/eos_NAME.cpp: to add one,
-// declare its NAME_eos() here and add it to the list.
-const EosType& mie_gruneisen_eos();
-const EosType& ideal_gas_eos();
+// The registered equations of state: one line each in eos_list.inc.
+#define REGISTER(name) const EosType& name##_eos();
+#include "eos_list.inc"
+#undef REGISTER
 
 namespace {
 
 const std::vector<const EosType*>& registered() {
-  static const std::vector<const EosType*> types = {&mie_gruneisen_eos(), &ideal_gas_eos()};
+  static const std::vector<const EosType*> types = {
+#define REGISTER(name) &name##_eos(),
+#include "eos_list.inc"
+#undef REGISTER
+  };
   return types;
 }
 

@@ -24,17 +24,19 @@ Eigen::Matrix3d sym(const Eigen::Matrix3d& a) { return 0.5 * (a + a.transpose())
 // ---------------------------------------------------------------------------------------------
 // Yield models
 
-// The registered yield models, each defined in its src/physics/yield_NAME.cpp: to add one,
-// declare its NAME_yield_model() here and add it to the list.
-const YieldModelType& report_yield_model();
-const YieldModelType& steinberg_guinan_yield_model();
-const YieldModelType& johnson_cook_yield_model();
+// The registered yield models: one line each in yield_model_list.inc.
+#define REGISTER(name) const YieldModelType& name##_yield_model();
+#include "yield_model_list.inc"
+#undef REGISTER
 
 namespace {
 
 const std::vector<const YieldModelType*>& registered_yield_models() {
-  static const std::vector<const YieldModelType*> types = {&report_yield_model(), &steinberg_guinan_yield_model(),
-                                                           &johnson_cook_yield_model()};
+  static const std::vector<const YieldModelType*> types = {
+#define REGISTER(name) &name##_yield_model(),
+#include "yield_model_list.inc"
+#undef REGISTER
+  };
   return types;
 }
 

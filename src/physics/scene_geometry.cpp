@@ -9,13 +9,10 @@
 
 namespace kessler {
 
-// The registered shapes, each defined in its src/physics/shape_*.cpp: to add one, declare its
-// function here and add it to the list in registered().
-const Shape& sphere_shape();
-const Shape& box_shape();
-const Shape& cylinder_shape();
-const Shape& hollow_sphere_shape();
-const Shape& hollow_cylinder_shape();
+// The registered shapes: one line each in shape_list.inc.
+#define REGISTER(name) const Shape& name##_shape();
+#include "shape_list.inc"
+#undef REGISTER
 
 namespace {
 
@@ -27,8 +24,11 @@ constexpr double site_tolerance = 1e-9;
 constexpr double whole_cells_tolerance = 1e-6;
 
 const std::vector<const Shape*>& registered() {
-  static const std::vector<const Shape*> shapes = {&sphere_shape(), &box_shape(), &cylinder_shape(),
-                                                   &hollow_sphere_shape(), &hollow_cylinder_shape()};
+  static const std::vector<const Shape*> shapes = {
+#define REGISTER(name) &name##_shape(),
+#include "shape_list.inc"
+#undef REGISTER
+  };
   return shapes;
 }
 
