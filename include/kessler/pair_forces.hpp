@@ -159,23 +159,28 @@ inline bool pair_interaction(const Eigen::Vector3d& ci, const Eigen::Vector3d& c
   out.heat_to_i = 0;
   out.viscosity = 0;
   const double w = (vi - vj).dot(e);  // normal relative velocity, for the dampers below
-  if (contact && delta > 0 && coef.contact_damping > 0) {
+  const bool tangential = coef.contact_tangential_damping > 0 && a.body != b.body;
+  if (contact && delta > 0 && (coef.contact_damping > 0 || tangential)) {
+    // Both contact dampers are fractions of the critical damping 2 sqrt(k m_i m_j / (m_i + m_j)),
+    // ramped in over the onset.
     const double onset = std::min(1.0, delta / (coef.contact_damping_onset * contact_reach));
-    const double nu = onset * 2.0 * coef.contact_damping * std::sqrt(k.k * a.mass * b.mass / (a.mass + b.mass));
-    out.force_i -= (nu * w) * e;
-    out.dissipation += nu * w * w;
-    out.viscosity += nu;
-  }
-  if (contact && delta > 0 && coef.contact_tangential_damping > 0 && a.body != b.body) {
-    const Eigen::Vector3d slip = (vi - vj) - w * e;  // tangential relative velocity
-    const double slip2 = slip.squaredNorm();
-    const double onset = std::min(1.0, delta / (coef.contact_damping_onset * contact_reach));
-    double nu = onset * 2.0 * coef.contact_tangential_damping * std::sqrt(k.k * a.mass * b.mass / (a.mass + b.mass));
-    const double limit = coef.contact_friction * k.k * delta;  // Coulomb cap on |nu slip|
-    if (nu * nu * slip2 > limit * limit) nu = limit / std::sqrt(slip2);
-    out.force_i -= nu * slip;
-    out.dissipation += nu * slip2;
-    out.viscosity += nu;
+    const double root = std::sqrt(k.k * a.mass * b.mass / (a.mass + b.mass));
+    if (coef.contact_damping > 0) {
+      const double nu = onset * 2.0 * coef.contact_damping * root;
+      out.force_i -= (nu * w) * e;
+      out.dissipation += nu * w * w;
+      out.viscosity += nu;
+    }
+    if (tangential) {
+      const Eigen::Vector3d slip = (vi - vj) - w * e;  // tangential relative velocity
+      const double slip2 = slip.squaredNorm();
+      double nu = onset * 2.0 * coef.contact_tangential_damping * root;
+      const double limit = coef.contact_friction * k.k * delta;  // Coulomb cap on |nu slip|
+      if (nu * nu * slip2 > limit * limit) nu = limit / std::sqrt(slip2);
+      out.force_i -= nu * slip;
+      out.dissipation += nu * slip2;
+      out.viscosity += nu;
+    }
   }
   if (r <= reach) {
     const double nu = coef.viscosity * pair_coefficient_mean(a.rho_cs_A, b.rho_cs_A);
